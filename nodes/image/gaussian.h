@@ -1,0 +1,15 @@
+// Separable Gaussian smoothing in millimetres (a shared kernel for smoothing, Catte regularisation and pyramids).
+#pragma once
+#include <array>
+
+#include "nodes/types/image.h"
+
+namespace mf {
+
+/// Blurs `in` with a Gaussian of standard deviation `sigma_mm` along each axis (converted to voxels by the
+/// spacing; axes of one voxel are left alone). Kernel truncated at 3 sigma, borders replicated.
+/// `sigma_mm` <= 0 on an axis leaves that axis unsmoothed. Parallel over lines (TBB seam).
+Image gaussian_blur(const Image& in, const std::array<double, 3>& sigma_mm);
+inline Image gaussian_blur(const Image& in, double sigma_mm) { return gaussian_blur(in, {sigma_mm, sigma_mm, sigma_mm}); }
+
+}  // namespace mf

@@ -1,0 +1,18 @@
+#include "nodes/image/register_image.h"
+
+#include "framework/registry.h"
+#include "nodes/image/arith.h"
+#include "nodes/image/phantom.h"
+#include "nodes/image/smooth.h"
+#include "nodes/image/stats.h"
+
+namespace mf {
+
+void register_image_nodes(Registry& r) {
+  r.add(nodes::image::phantom_node());
+  r.add(nodes::image::smooth_node());
+  r.add(nodes::image::arith_node());
+  r.add(nodes::image::stats_node());
+}
+
+}  // namespace mf

@@ -1,0 +1,14 @@
+#include "nodes/register_all.h"
+
+#include "framework/registry.h"
+#include "nodes/image/register_image.h"
+#include "nodes/types/register_types.h"
+
+namespace mf {
+
+void register_builtin(Registry& registry) {
+  register_types(registry);
+  register_image_nodes(registry);
+}
+
+}  // namespace mf

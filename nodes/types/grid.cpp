@@ -1,0 +1,64 @@
+#include "nodes/types/grid.h"
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <sstream>
+
+namespace mf {
+
+std::array<double, 3> Grid::to_world(const std::array<double, 3>& ijk) const {
+  std::array<double, 3> out = origin;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) out[r] += direction[3 * r + c] * spacing[c] * ijk[c];
+  return out;
+}
+
+std::array<double, 3> Grid::to_index(const std::array<double, 3>& xyz) const {
+  Eigen::Matrix3d m;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) m(r, c) = direction[3 * r + c] * spacing[c];
+  Eigen::Vector3d d(xyz[0] - origin[0], xyz[1] - origin[1], xyz[2] - origin[2]);
+  Eigen::Vector3d ijk = m.inverse() * d;
+  return {ijk[0], ijk[1], ijk[2]};
+}
+
+bool Grid::same_geometry(const Grid& o, double tol) const {
+  if (dims != o.dims) return false;
+  for (int i = 0; i < 3; ++i)
+    if (std::abs(spacing[i] - o.spacing[i]) > tol || std::abs(origin[i] - o.origin[i]) > tol) return false;
+  for (int i = 0; i < 9; ++i)
+    if (std::abs(direction[i] - o.direction[i]) > tol) return false;
+  return true;
+}
+
+void Grid::hash(Hasher& h) const {
+  for (auto d : dims) h.i64(d);
+  for (auto s : spacing) h.f64(s);
+  for (auto o : origin) h.f64(o);
+  for (auto d : direction) h.f64(d);
+}
+
+void Grid::encode(ByteWriter& w) const {
+  w.put(dims);
+  w.put(spacing);
+  w.put(origin);
+  w.put(direction);
+}
+
+Grid Grid::decode(ByteReader& r) {
+  Grid g;
+  g.dims = r.get<decltype(g.dims)>();
+  g.spacing = r.get<decltype(g.spacing)>();
+  g.origin = r.get<decltype(g.origin)>();
+  g.direction = r.get<decltype(g.direction)>();
+  return g;
+}
+
+std::string Grid::describe() const {
+  std::ostringstream s;
+  s << dims[0] << "x" << dims[1] << "x" << dims[2] << " @ " << spacing[0] << "x" << spacing[1] << "x"
+    << spacing[2] << " mm";
+  return s.str();
+}
+
+}  // namespace mf
