@@ -1,1 +1,235 @@
-int main(){}
+// The morphflow command line: argument parsing and printing only; the work is in framework/ and nodes/.
+#include <CLI/CLI.hpp>
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+#include <iostream>
+#include <unistd.h>
+
+#include "framework/cache.h"
+#include "framework/graph.h"
+#include "framework/plugin.h"
+#include "framework/progress.h"
+#include "framework/registry.h"
+#include "framework/report.h"
+#include "framework/run.h"
+#include "nodes/demo/demo.h"
+#include "nodes/register_all.h"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::atomic<bool> g_cancel{false};
+
+void on_sigint(int) {
+  g_cancel = true;
+  std::signal(SIGINT, SIG_DFL);  // a second Ctrl-C ends the process at once
+}
+
+struct Common {
+  std::string cache_dir;
+  std::vector<std::string> plugins;
+  std::vector<std::string> sets, inputs, outputs, sweeps;
+  std::string report;
+  std::string compare;
+  int threads = 0;
+  bool keep_going = false;
+  bool quiet = false;
+};
+
+std::pair<std::string, std::string> split_assign(const std::string& text, const char* flag) {
+  auto eq = text.find('=');
+  if (eq == std::string::npos || eq == 0)
+    throw mf::Error(std::string(flag) + " " + text + ": expected NAME=VALUE", std::string("write ") + flag + " name=value");
+  return {text.substr(0, eq), text.substr(eq + 1)};
+}
+
+mf::Overrides overrides_of(const Common& c) {
+  mf::Overrides o;
+  for (const auto& s : c.sets) o.set.push_back(split_assign(s, "--set"));
+  for (const auto& s : c.inputs) o.inputs.insert(split_assign(s, "--input"));
+  for (const auto& s : c.outputs) o.outputs.insert(split_assign(s, "--output"));
+  for (const auto& s : c.sweeps) o.sweeps.push_back(split_assign(s, "--sweep"));
+  return o;
+}
+
+void load_registry(mf::Registry& reg, const Common& c) {
+  mf::register_builtin(reg);
+  mf::load_plugins_from_env(reg);
+  for (const auto& p : c.plugins) mf::load_plugin(reg, p);
+}
+
+fs::path cache_dir_of(const Common& c) { return c.cache_dir.empty() ? mf::default_cache_dir() : fs::path(c.cache_dir); }
+
+int run_graph(const mf::Registry& reg, const fs::path& graph, const Common& c) {
+  mf::Pipeline pipe = mf::load_pipeline(reg, graph, overrides_of(c));
+  mf::Cache cache(cache_dir_of(c));
+  std::signal(SIGINT, on_sigint);
+  mf::RunOptions opt;
+  opt.threads = c.threads;
+  opt.keep_going = c.keep_going;
+  opt.cancel = &g_cancel;
+  auto progress = c.quiet ? nullptr : mf::make_terminal_progress(stderr, isatty(STDERR_FILENO));
+  opt.progress = progress.get();
+  mf::RunReport report = mf::run_pipeline(reg, pipe, cache, opt);
+  progress.reset();
+  std::signal(SIGINT, SIG_DFL);
+  if (!c.quiet) std::cout << mf::report_table(report);
+  if (!c.report.empty()) mf::write_text_file(c.report, mf::report_json(report));
+  if (pipe.variants.size() > 1) {
+    fs::path prefix = !c.compare.empty() ? fs::path(c.compare)
+                      : !c.report.empty() ? fs::path(c.report).replace_extension("").concat(".comparison")
+                                          : fs::path("comparison");
+    mf::write_text_file(fs::path(prefix).concat(".csv"), mf::comparison_csv(report));
+    mf::write_text_file(fs::path(prefix).concat(".md"), mf::comparison_markdown(report));
+    if (!c.quiet) std::cout << "comparison: " << prefix.string() << ".csv, " << prefix.string() << ".md\n" << mf::comparison_markdown(report);
+  }
+  for (const auto& n : report.nodes)
+    if (n.status == mf::NodeStatus::Failed) {
+      std::cerr << "error: node '" << n.id << "' (" << n.type << ") failed: " << n.error << "\n";
+      if (!n.help.empty()) std::cerr << "help: " << n.help << "\n";
+    }
+  if (report.cancelled) {
+    std::cerr << "cancelled: finished nodes are cached; run again to continue\n";
+    return 130;
+  }
+  return report.ok() ? 0 : 1;
+}
+
+void add_overrides(CLI::App* app, Common& c) {
+  app->add_option("--set", c.sets, "override a param: NODE.PARAM=VALUE")->take_all()->allow_extra_args(false);
+  app->add_option("--input", c.inputs, "graph input file: NAME=PATH")->allow_extra_args(false);
+  app->add_option("--output", c.outputs, "graph output file: NAME=PATH")->allow_extra_args(false);
+  app->add_option("--sweep", c.sweeps, "run one variant per value: NODE.PARAM=V1,V2,...")->allow_extra_args(false);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"morphflow: patient-specific finite-element meshes from medical images, as YAML dataflow graphs"};
+  app.require_subcommand(1);
+  Common c;
+  app.add_option("--cache", c.cache_dir, "cache folder (default $MORPHFLOW_CACHE or ~/.cache/morphflow)");
+  app.add_option("--plugin", c.plugins, "load a node plugin (.so); also $MORPHFLOW_PLUGIN_PATH")->allow_extra_args(false);
+  app.set_version_flag("--version", MORPHFLOW_VERSION);
+
+  std::string graph;
+  auto* run = app.add_subcommand("run", "run a graph; cached nodes are not recomputed");
+  run->add_option("graph", graph, "graph YAML file")->required();
+  add_overrides(run, c);
+  run->add_option("--report", c.report, "write the JSON run report here");
+  run->add_option("--compare", c.compare, "prefix of the variant comparison tables (.csv and .md)");
+  run->add_option("--threads", c.threads, "thread budget (default: all cores)")->check(CLI::NonNegativeNumber);
+  run->add_flag("--keep-going", c.keep_going, "let independent branches finish after a node fails");
+  run->add_flag("--quiet", c.quiet, "no progress display or table");
+
+  auto* plan = app.add_subcommand("plan", "show what `run` would compute and why");
+  plan->add_option("graph", graph, "graph YAML file")->required();
+  add_overrides(plan, c);
+
+  std::string dot_report;
+  auto* dot = app.add_subcommand("dot", "print the graph as Graphviz DOT");
+  dot->add_option("graph", graph, "graph YAML file")->required();
+  dot->add_option("--report", dot_report, "colour nodes by the statuses in this run report");
+  add_overrides(dot, c);
+
+  std::string node_type;
+  bool json = false;
+  auto* nodes = app.add_subcommand("nodes", "list node types, or describe one");
+  nodes->add_option("type", node_type, "node type id");
+  nodes->add_flag("--json", json, "the whole registry as JSON");
+
+  auto* cache_cmd = app.add_subcommand("cache", "inspect and manage the cache");
+  cache_cmd->require_subcommand(1);
+  auto* cache_ls = cache_cmd->add_subcommand("ls", "list entries");
+  auto* cache_du = cache_cmd->add_subcommand("du", "total size");
+  auto* cache_verify = cache_cmd->add_subcommand("verify", "check every entry, remove damaged ones");
+  std::string max_size;
+  auto* cache_gc = cache_cmd->add_subcommand("gc", "remove least recently used entries");
+  cache_gc->add_option("--max-size", max_size, "size to shrink to, e.g. 2G")->required();
+  auto* cache_clear = cache_cmd->add_subcommand("clear", "remove everything");
+
+  std::string demo_dir = "morphflow-demo";
+  auto* demo = app.add_subcommand("demo", "generate a phantom and run graphs/demo.yaml on it");
+  demo->add_option("dir", demo_dir, "folder for inputs, outputs and report.json");
+  demo->add_option("--threads", c.threads, "thread budget (default: all cores)");
+
+  CLI11_PARSE(app, argc, argv);
+  try {
+    mf::Registry reg;
+    load_registry(reg, c);
+    if (*run) return run_graph(reg, graph, c);
+    if (*demo) {
+      fs::path g = mf::prepare_demo(reg, demo_dir);
+      c.report = (fs::path(demo_dir) / "report.json").string();
+      int rc = run_graph(reg, g, c);
+      std::cout << "demo: inputs, outputs and report.json are in " << fs::absolute(demo_dir).string() << "\n";
+      return rc;
+    }
+    if (*plan) {
+      auto pipe = mf::load_pipeline(reg, graph, overrides_of(c));
+      mf::Cache cache(cache_dir_of(c));
+      for (const auto& l : mf::plan_pipeline(reg, pipe, cache))
+        std::cout << (l.status == "cached" ? "cached " : l.status == "run" ? "run    " : "maybe  ") << l.id << " (" << l.type << ")"
+                  << (l.reason.empty() ? "" : ": " + l.reason) << "\n";
+      return 0;
+    }
+    if (*dot) {
+      auto pipe = mf::load_pipeline(reg, graph, overrides_of(c));
+      std::cout << mf::pipeline_dot(pipe, dot_report.empty() ? std::map<std::string, std::string>{} : mf::read_report_statuses(dot_report));
+      return 0;
+    }
+    if (*nodes) {
+      if (json) std::cout << mf::registry_json(reg);
+      else if (node_type.empty()) std::cout << mf::describe_registry(reg);
+      else if (const auto* t = reg.find(node_type)) std::cout << mf::describe_node(*t);
+      else {
+        std::vector<std::string> ids;
+        for (const auto& [id, t] : reg.nodes()) ids.push_back(id);
+        auto near = mf::Registry::nearest(node_type, ids);
+        throw mf::Error("unknown node type '" + node_type + "'", near.empty() ? "run `morphflow nodes` to list them" : "did you mean '" + near + "'?");
+      }
+      return 0;
+    }
+    if (*cache_cmd) {
+      mf::Cache cache(cache_dir_of(c));
+      if (*cache_ls) {
+        for (const auto& e : cache.list()) {
+          std::cout << e.key.hex() << "  " << mf::format_size(e.file_size) << "  " << e.node_type << " v" << e.node_version;
+          for (const auto& o : e.outputs) std::cout << "  " << o.name << ":" << o.type;
+          std::cout << "\n";
+        }
+      } else if (*cache_du) {
+        std::uint64_t total = 0;
+        auto entries = cache.list();
+        for (const auto& e : entries) total += e.file_size;
+        std::cout << entries.size() << " entries, " << mf::format_size(total) << " in " << cache.root().string() << "\n";
+      } else if (*cache_verify) {
+        auto bad = cache.verify(reg);
+        for (const auto& b : bad) std::cout << "removed " << b << "\n";
+        std::cout << (bad.empty() ? "all entries intact\n" : std::to_string(bad.size()) + " damaged entries removed\n");
+        return bad.empty() ? 0 : 1;
+      } else if (*cache_gc) {
+        auto limit = mf::parse_size(max_size);
+        if (!limit) throw mf::Error("--max-size " + max_size + " is not a size", "write e.g. 500M, 2G or a number of bytes");
+        std::cout << "freed " << mf::format_size(cache.gc(*limit)) << "\n";
+      } else if (*cache_clear) {
+        cache.clear();
+        std::cout << "cleared " << cache.root().string() << "\n";
+      }
+      return 0;
+    }
+  } catch (const mf::GraphError& e) {
+    std::cerr << e.what() << "\n";
+    return 2;
+  } catch (const mf::Error& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    if (!e.help().empty()) std::cerr << "help: " << e.help() << "\n";
+    return 1;
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}

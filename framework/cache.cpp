@@ -1,0 +1,320 @@
+#include "framework/cache.h"
+
+#include <algorithm>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <zstd.h>
+
+#include "framework/error.h"
+
+namespace mf {
+
+namespace fs = std::filesystem;
+
+namespace {
+constexpr char kMagic[8] = {'M', 'F', 'C', 'A', 'C', 'H', 'E', '1'};
+
+std::string read_bytes(const fs::path& path, std::uint64_t offset, std::uint64_t size) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error("cannot open " + path.string());
+  in.seekg(static_cast<std::streamoff>(offset));
+  std::string buf(size, '\0');
+  in.read(buf.data(), static_cast<std::streamsize>(size));
+  if (static_cast<std::uint64_t>(in.gcount()) != size) throw std::runtime_error("short read");
+  return buf;
+}
+
+std::string encode_header(const CacheEntry& e) {
+  ByteWriter w;
+  w.put_str(e.node_type);
+  w.put<std::int32_t>(e.node_version);
+  w.put<std::uint64_t>(e.outputs.size());
+  for (const auto& o : e.outputs) {
+    w.put_str(o.name);
+    w.put_str(o.type);
+    w.put(o.digest.hi);
+    w.put(o.digest.lo);
+    w.put(o.offset);
+    w.put(o.packed_size);
+    w.put(o.raw_size);
+    w.put(o.checksum);
+    w.put<std::uint64_t>(o.numbers.size());
+    for (const auto& n : o.numbers) {
+      w.put_str(n.name);
+      w.put(n.value);
+      w.put_str(n.unit);
+    }
+  }
+  return w.buffer();
+}
+
+// Reads and checks the header: magic, header checksum, and that the file is as long as it says.
+std::optional<CacheEntry> read_header(const fs::path& path, std::string& problem) {
+  std::error_code ec;
+  auto size = fs::file_size(path, ec);
+  if (ec) return std::nullopt;
+  try {
+    auto head = read_bytes(path, 0, 8 + 8);
+    if (head.compare(0, 8, kMagic, 8) != 0) {
+      problem = "bad magic";
+      return std::nullopt;
+    }
+    std::uint64_t header_len;
+    std::memcpy(&header_len, head.data() + 8, 8);
+    if (header_len > size) {
+      problem = "truncated header";
+      return std::nullopt;
+    }
+    auto header = read_bytes(path, 16, header_len + 8);
+    std::uint64_t sum;
+    std::memcpy(&sum, header.data() + header_len, 8);
+    if (checksum64(header.data(), header_len) != sum) {
+      problem = "header checksum mismatch";
+      return std::nullopt;
+    }
+    ByteReader r(std::string_view(header.data(), header_len));
+    CacheEntry e;
+    e.node_type = r.get_str();
+    e.node_version = r.get<std::int32_t>();
+    e.outputs.resize(r.get<std::uint64_t>());
+    std::uint64_t end = 16 + header_len + 8;
+    for (auto& o : e.outputs) {
+      o.name = r.get_str();
+      o.type = r.get_str();
+      o.digest.hi = r.get<std::uint64_t>();
+      o.digest.lo = r.get<std::uint64_t>();
+      o.offset = r.get<std::uint64_t>();
+      o.packed_size = r.get<std::uint64_t>();
+      o.raw_size = r.get<std::uint64_t>();
+      o.checksum = r.get<std::uint64_t>();
+      o.numbers.resize(r.get<std::uint64_t>());
+      for (auto& n : o.numbers) {
+        n.name = r.get_str();
+        n.value = r.get<double>();
+        n.unit = r.get_str();
+      }
+      end = std::max(end, o.offset + o.packed_size);
+    }
+    if (end != size) {
+      problem = "file is " + std::to_string(size) + " bytes, header says " + std::to_string(end);
+      return std::nullopt;
+    }
+    e.file_size = size;
+    e.key = Digest::from_hex(path.stem().string());
+    e.used = fs::last_write_time(path, ec);
+    return e;
+  } catch (const std::exception& ex) {
+    problem = ex.what();
+    return std::nullopt;
+  }
+}
+}  // namespace
+
+fs::path default_cache_dir() {
+  if (const char* env = std::getenv("MORPHFLOW_CACHE"); env && *env) return env;
+  if (const char* xdg = std::getenv("XDG_CACHE_HOME"); xdg && *xdg) return fs::path(xdg) / "morphflow";
+  if (const char* home = std::getenv("HOME"); home && *home) return fs::path(home) / ".cache" / "morphflow";
+  return fs::temp_directory_path() / "morphflow-cache";
+}
+
+Cache::Cache(fs::path root) : root_(std::move(root)) {
+  std::error_code ec;
+  fs::create_directories(root_ / "objects", ec);
+  if (ec) throw Error("cannot create the cache folder " + (root_ / "objects").string() + ": " + ec.message(),
+                      "pass --cache DIR with a writable folder, or set MORPHFLOW_CACHE");
+}
+
+fs::path Cache::entry_path(const Digest& key) const {
+  auto hex = key.hex();
+  return root_ / "objects" / hex.substr(0, 2) / (hex + ".mfc");
+}
+
+std::optional<CacheEntry> Cache::lookup(const Digest& key, std::string* problem) const {
+  auto path = entry_path(key);
+  std::error_code ec;
+  if (!fs::exists(path, ec)) return std::nullopt;
+  std::string why;
+  auto e = read_header(path, why);
+  if (!e) {
+    if (!why.empty()) {
+      fs::remove(path, ec);
+      if (problem) *problem = "corrupt cache entry " + key.hex() + " (" + why + ") was removed";
+    }
+    return std::nullopt;
+  }
+  e->key = key;
+  fs::last_write_time(path, fs::file_time_type::clock::now(), ec);  // LRU for gc; harmless if it races
+  return e;
+}
+
+ValuePtr Cache::load(const Registry& registry, const CacheEntry& entry, std::size_t index) const {
+  const auto& o = entry.outputs.at(index);
+  auto path = entry_path(entry.key);
+  auto fail = [&](const std::string& why) -> ValuePtr {
+    std::error_code ec;
+    fs::remove(path, ec);
+    throw CorruptEntry("corrupt cache entry " + entry.key.hex() + " (" + entry.node_type + ", output '" + o.name +
+                       "'): " + why + "; the entry was removed");
+  };
+  const TypeInfo* type = registry.find_type(o.type);
+  if (!type) fail("value type '" + o.type + "' is not registered (a plugin missing?)");
+  std::string packed;
+  try {
+    packed = read_bytes(path, o.offset, o.packed_size);
+  } catch (const std::exception& e) {
+    return fail(e.what());
+  }
+  if (checksum64(packed.data(), packed.size()) != o.checksum) return fail("checksum mismatch");
+  std::string raw(o.raw_size, '\0');
+  auto n = ZSTD_decompress(raw.data(), raw.size(), packed.data(), packed.size());
+  if (ZSTD_isError(n) || n != o.raw_size) return fail("cannot decompress");
+  try {
+    ByteReader r(raw);
+    return type->decode(r);
+  } catch (const std::exception& e) {
+    return fail(std::string("cannot decode: ") + e.what());
+  }
+}
+
+CacheEntry Cache::store(const Digest& key, const std::string& node_type, int node_version,
+                        const std::vector<std::string>& names, const std::vector<ValuePtr>& values,
+                        const std::vector<Digest>& digests) const {
+  CacheEntry e;
+  e.key = key;
+  e.node_type = node_type;
+  e.node_version = node_version;
+  std::vector<std::string> payloads;
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    ByteWriter w;
+    values[i]->encode(w);
+    const std::string& raw = w.buffer();
+    std::string packed(ZSTD_compressBound(raw.size()), '\0');
+    auto n = ZSTD_compress(packed.data(), packed.size(), raw.data(), raw.size(), 1);
+    if (ZSTD_isError(n)) throw Error(std::string("zstd failed: ") + ZSTD_getErrorName(n));
+    packed.resize(n);
+    CacheEntry::Output o;
+    o.name = names[i];
+    o.type = std::string(values[i]->type_name());
+    o.digest = digests[i];
+    o.packed_size = packed.size();
+    o.raw_size = raw.size();
+    o.checksum = checksum64(packed.data(), packed.size());
+    o.numbers = values[i]->numbers();
+    e.outputs.push_back(o);
+    payloads.push_back(std::move(packed));
+  }
+  // Offsets depend on the header length, which does not depend on the offsets' values (fixed width).
+  std::uint64_t offset = 16 + encode_header(e).size() + 8;
+  for (auto& o : e.outputs) {
+    o.offset = offset;
+    offset += o.packed_size;
+  }
+  std::string header = encode_header(e);
+  std::uint64_t header_len = header.size(), sum = checksum64(header.data(), header.size());
+  auto path = entry_path(key);
+  write_atomically(path, ".mfc", [&](const fs::path& tmp) {
+    std::ofstream out(tmp, std::ios::binary);
+    out.write(kMagic, 8);
+    out.write(reinterpret_cast<const char*>(&header_len), 8);
+    out.write(header.data(), static_cast<std::streamsize>(header.size()));
+    out.write(reinterpret_cast<const char*>(&sum), 8);
+    for (const auto& p : payloads) out.write(p.data(), static_cast<std::streamsize>(p.size()));
+    out.close();
+    if (!out) throw Error("cannot write cache entry " + path.string(), "check the free disk space of the cache folder");
+  });
+  e.file_size = offset;
+  return e;
+}
+
+std::vector<CacheEntry> Cache::list() const {
+  std::vector<CacheEntry> out;
+  std::error_code ec;
+  for (auto it = fs::recursive_directory_iterator(root_ / "objects", ec); it != fs::recursive_directory_iterator(); it.increment(ec)) {
+    if (ec) break;
+    if (!it->is_regular_file() || it->path().extension() != ".mfc" || it->path().filename().string()[0] == '.') continue;
+    std::string why;
+    if (auto e = read_header(it->path(), why)) out.push_back(*e);
+  }
+  return out;
+}
+
+std::vector<std::string> Cache::verify(const Registry& registry) const {
+  std::vector<std::string> bad;
+  std::error_code ec;
+  for (auto it = fs::recursive_directory_iterator(root_ / "objects", ec); it != fs::recursive_directory_iterator(); it.increment(ec)) {
+    if (ec) break;
+    if (!it->is_regular_file() || it->path().extension() != ".mfc" || it->path().filename().string()[0] == '.') continue;
+    std::string why;
+    auto e = read_header(it->path(), why);
+    if (!e) {
+      bad.push_back(it->path().stem().string() + ": " + why);
+      fs::remove(it->path(), ec);
+      continue;
+    }
+    try {
+      for (std::size_t i = 0; i < e->outputs.size(); ++i) load(registry, *e, i);
+    } catch (const CorruptEntry& c) {
+      bad.push_back(c.what());
+    }
+  }
+  return bad;
+}
+
+std::uint64_t Cache::gc(std::uint64_t max_bytes) const {
+  auto entries = list();
+  std::sort(entries.begin(), entries.end(), [](const CacheEntry& a, const CacheEntry& b) { return a.used > b.used; });
+  std::uint64_t total = 0, freed = 0;
+  for (const auto& e : entries) {
+    total += e.file_size;
+    if (total > max_bytes) {
+      std::error_code ec;
+      if (fs::remove(entry_path(e.key), ec)) freed += e.file_size;
+    }
+  }
+  return freed;
+}
+
+void Cache::clear() const {
+  std::error_code ec;
+  fs::remove_all(root_ / "objects", ec);
+  fs::remove_all(runs_dir(), ec);
+  fs::remove_all(inputs_dir(), ec);
+  fs::create_directories(root_ / "objects", ec);
+}
+
+std::optional<std::uint64_t> parse_size(const std::string& text) {
+  if (text.empty()) return std::nullopt;
+  std::size_t pos = 0;
+  double v;
+  try {
+    v = std::stod(text, &pos);
+  } catch (...) {
+    return std::nullopt;
+  }
+  std::string unit = text.substr(pos);
+  double mult = 1;
+  if (unit == "" || unit == "B") mult = 1;
+  else if (unit == "K" || unit == "KB" || unit == "KiB") mult = 1024.0;
+  else if (unit == "M" || unit == "MB" || unit == "MiB") mult = 1024.0 * 1024;
+  else if (unit == "G" || unit == "GB" || unit == "GiB") mult = 1024.0 * 1024 * 1024;
+  else if (unit == "T" || unit == "TB" || unit == "TiB") mult = 1024.0 * 1024 * 1024 * 1024;
+  else return std::nullopt;
+  if (v < 0) return std::nullopt;
+  return static_cast<std::uint64_t>(v * mult);
+}
+
+std::string format_size(std::uint64_t bytes) {
+  const char* units[] = {"B", "KiB", "MiB", "GiB", "TiB"};
+  double v = static_cast<double>(bytes);
+  int u = 0;
+  while (v >= 1024 && u < 4) {
+    v /= 1024;
+    ++u;
+  }
+  char buf[32];
+  std::snprintf(buf, sizeof buf, u == 0 ? "%.0f %s" : "%.1f %s", v, units[u]);
+  return buf;
+}
+
+}  // namespace mf

@@ -1,0 +1,277 @@
+#include "framework/report.h"
+
+#include <fstream>
+#include <iomanip>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+
+namespace mf {
+
+using nlohmann::json;
+
+namespace {
+
+std::string number_text(double v) { return param_text(v); }
+
+// Numbers of each variant: variant -> column -> value.
+std::pair<std::vector<std::string>, std::map<std::string, std::map<std::string, double>>> comparison(const RunReport& report) {
+  std::vector<std::string> columns;
+  std::set<std::string> seen;
+  std::map<std::string, std::map<std::string, double>> rows;
+  for (const auto& n : report.nodes)
+    for (const auto& num : n.numbers) {
+      std::string col = n.id + "." + num.name;
+      if (seen.insert(col).second) columns.push_back(col);
+      for (const auto& v : n.variants) rows[v][col] = num.value;
+    }
+  return {columns, rows};
+}
+
+std::string csv_cell(const std::string& s) {
+  if (s.find_first_of(",\"\n") == std::string::npos) return s;
+  std::string q = "\"";
+  for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return q + "\"";
+}
+
+std::string range_text(const ParamSpec& p) {
+  if (p.kind == ParamKind::Enum) {
+    std::string s;
+    for (const auto& c : p.choices) s += (s.empty() ? "" : "|") + c;
+    return s;
+  }
+  if (!p.range.min && !p.range.max) return "any";
+  std::string lo = p.range.min ? number_text(*p.range.min) : "-inf", hi = p.range.max ? number_text(*p.range.max) : "inf";
+  return "[" + lo + ", " + hi + "]";
+}
+
+}  // namespace
+
+std::string report_json(const RunReport& report) {
+  json j;
+  j["graph"] = report.graph_file;
+  j["variants"] = report.variants;
+  j["total_seconds"] = report.total_seconds;
+  j["peak_memory_bytes"] = report.peak_memory_bytes;
+  j["ok"] = report.ok();
+  j["cancelled"] = report.cancelled;
+  j["nodes"] = json::array();
+  for (const auto& n : report.nodes) {
+    json e;
+    e["id"] = n.id;
+    e["type"] = n.type;
+    e["version"] = n.version;
+    e["status"] = status_name(n.status);
+    e["seconds"] = n.seconds;
+    e["key"] = n.key.empty() ? "" : n.key.hex();
+    e["variants"] = n.variants;
+    e["scalars"] = json::object();
+    for (const auto& num : n.numbers) e["scalars"][num.name] = {{"value", num.value}, {"unit", num.unit}};
+    e["params"] = json::object();
+    for (const auto& [k, v] : n.params) e["params"][k] = v;
+    if (!n.error.empty()) e["error"] = n.error;
+    if (!n.help.empty()) e["help"] = n.help;
+    if (!n.note.empty()) e["note"] = n.note;
+    j["nodes"].push_back(e);
+  }
+  j["outputs"] = json::array();
+  for (const auto& o : report.outputs) {
+    json e{{"name", o.name}, {"variant", o.variant}, {"path", o.path}, {"status", o.status}};
+    if (!o.error.empty()) e["error"] = o.error;
+    j["outputs"].push_back(e);
+  }
+  return j.dump(2) + "\n";
+}
+
+std::map<std::string, std::string> read_report_statuses(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  if (!in) throw Error("cannot read report " + path.string(), "pass the JSON written by `morphflow run --report`");
+  std::map<std::string, std::string> out;
+  try {
+    auto j = json::parse(in);
+    for (const auto& n : j.at("nodes")) out[n.at("id").get<std::string>()] = n.at("status").get<std::string>();
+  } catch (const std::exception& e) {
+    throw Error("report " + path.string() + " is not a morphflow run report: " + e.what());
+  }
+  return out;
+}
+
+std::string report_table(const RunReport& report) {
+  std::size_t w_id = 4, w_type = 4;
+  for (const auto& n : report.nodes) {
+    w_id = std::max(w_id, n.id.size());
+    w_type = std::max(w_type, n.type.size());
+  }
+  std::ostringstream s;
+  s << std::left << std::setw(w_id + 2) << "node" << std::setw(w_type + 2) << "type" << std::setw(9) << "status"
+    << std::right << std::setw(9) << "seconds" << "  scalars / notes\n";
+  for (const auto& n : report.nodes) {
+    s << std::left << std::setw(w_id + 2) << n.id << std::setw(w_type + 2) << n.type << std::setw(9)
+      << status_name(n.status) << std::right << std::setw(9) << std::fixed << std::setprecision(3) << n.seconds << "  ";
+    std::string extra;
+    for (const auto& num : n.numbers) {
+      char buf[32];
+      std::snprintf(buf, sizeof buf, "%.5g", num.value);
+      extra += (extra.empty() ? "" : ", ") + num.name + "=" + buf;
+    }
+    if (!n.error.empty()) extra += (extra.empty() ? "" : "; ") + n.error;
+    if (!n.note.empty()) extra += (extra.empty() ? "" : "; ") + n.note;
+    if (extra.size() > 120) extra = extra.substr(0, 117) + "...";
+    s << extra << "\n";
+  }
+  for (const auto& o : report.outputs)
+    if (!o.path.empty() || o.status == "failed")
+      s << "output " << o.name << (report.variants.size() > 1 ? " [" + o.variant + "]" : "") << ": " << o.status
+        << (o.path.empty() ? "" : " " + o.path) << (o.error.empty() ? "" : " (" + o.error + ")") << "\n";
+  s << std::fixed << std::setprecision(3) << "total " << report.total_seconds << " s, peak memory "
+    << format_size(report.peak_memory_bytes) << "\n";
+  return s.str();
+}
+
+std::string pipeline_dot(const Pipeline& pipe, const std::map<std::string, std::string>& statuses) {
+  static const std::map<std::string, std::string> kColour{
+      {"ran", "palegreen"}, {"cached", "lightblue"}, {"failed", "salmon"}, {"skipped", "khaki"}};
+  std::ostringstream s;
+  s << "digraph morphflow {\n  rankdir=LR;\n  node [shape=box, style=\"rounded,filled\", fillcolor=white, fontname=Helvetica];\n";
+  for (std::size_t k = 0; k < pipe.inputs.size(); ++k)
+    s << "  in" << k << " [label=\"" << pipe.inputs[k].name << "\\n(" << pipe.inputs[k].type
+      << ")\", shape=ellipse, fillcolor=gray90];\n";
+  for (std::size_t i = 0; i < pipe.nodes.size(); ++i) {
+    const auto& n = pipe.nodes[i];
+    std::string fill = "white";
+    if (auto it = statuses.find(n.id); it != statuses.end())
+      if (auto c = kColour.find(it->second); c != kColour.end()) fill = c->second;
+    s << "  n" << i << " [label=\"" << n.id << "\\n" << n.type->id;
+    if (pipe.variants.size() > 1 && n.variants.size() < pipe.variants.size()) {
+      s << "\\n[";
+      for (std::size_t v = 0; v < n.variants.size(); ++v) s << (v ? ", " : "") << n.variants[v];
+      s << "]";
+    }
+    s << "\", fillcolor=" << fill << "];\n";
+  }
+  for (std::size_t i = 0; i < pipe.nodes.size(); ++i) {
+    const auto& n = pipe.nodes[i];
+    for (std::size_t p = 0; p < n.inputs.size(); ++p) {
+      const auto& src = n.inputs[p];
+      if (src.kind == Source::Kind::None) continue;
+      s << "  " << (src.kind == Source::Kind::GraphInput ? "in" : "n") << src.index << " -> n" << i << " [label=\""
+        << n.type->inputs[p].name << "\"];\n";
+    }
+    for (const auto& prm : n.params)
+      if (prm.bound) s << "  n" << prm.from.index << " -> n" << i << " [style=dashed, label=\"" << prm.key << "\"];\n";
+  }
+  s << "}\n";
+  return s.str();
+}
+
+std::string comparison_csv(const RunReport& report) {
+  if (report.variants.size() < 2) return {};
+  auto [columns, rows] = comparison(report);
+  std::ostringstream s;
+  s << "variant";
+  for (const auto& c : columns) s << "," << csv_cell(c);
+  s << "\n";
+  for (const auto& v : report.variants) {
+    s << csv_cell(v);
+    for (const auto& c : columns) {
+      s << ",";
+      if (auto it = rows[v].find(c); it != rows[v].end()) s << number_text(it->second);
+    }
+    s << "\n";
+  }
+  return s.str();
+}
+
+std::string comparison_markdown(const RunReport& report) {
+  if (report.variants.size() < 2) return {};
+  auto [columns, rows] = comparison(report);
+  std::ostringstream s;
+  s << "| variant |";
+  for (const auto& c : columns) s << " " << c << " |";
+  s << "\n|---|";
+  for (std::size_t i = 0; i < columns.size(); ++i) s << "---|";
+  s << "\n";
+  for (const auto& v : report.variants) {
+    s << "| " << v << " |";
+    for (const auto& c : columns) {
+      auto it = rows[v].find(c);
+      s << " " << (it == rows[v].end() ? "" : number_text(it->second)) << " |";
+    }
+    s << "\n";
+  }
+  return s.str();
+}
+
+std::string describe_registry(const Registry& registry) {
+  std::size_t w = 0;
+  for (const auto& [id, t] : registry.nodes()) w = std::max(w, id.size());
+  std::ostringstream s;
+  for (const auto& [id, t] : registry.nodes()) {
+    std::string first = t.doc.substr(0, t.doc.find(". ") == std::string::npos ? t.doc.size() : t.doc.find(". ") + 1);
+    s << std::left << std::setw(w + 2) << id << first << "\n";
+  }
+  return s.str();
+}
+
+std::string describe_node(const NodeType& t) {
+  std::ostringstream s;
+  s << t.id << " (version " << t.version << ")\n  " << t.doc << "\n";
+  s << "inputs:\n";
+  if (t.inputs.empty()) s << "  (none)\n";
+  for (const auto& p : t.inputs)
+    s << "  " << p.name << ": " << p.type << (p.required ? "" : " (optional)") << " - " << p.doc << "\n";
+  s << "outputs:\n";
+  for (const auto& p : t.outputs) s << "  " << p.name << ": " << p.type << " - " << p.doc << "\n";
+  s << "params:\n";
+  if (t.params.empty()) s << "  (none)\n";
+  for (const auto& p : t.params) {
+    s << "  " << p.name << ": " << kind_name(p.kind) << " = " << param_text(p.default_value);
+    if (!p.unit.empty()) s << " " << p.unit;
+    s << ", range " << range_text(p) << " - " << p.doc << "\n";
+  }
+  return s.str();
+}
+
+std::string registry_json(const Registry& registry) {
+  json j;
+  j["morphflow_version"] = MORPHFLOW_VERSION;
+  j["types"] = json::object();
+  for (const auto& [name, t] : registry.types()) {
+    json exts_r = json::array(), exts_w = json::array();
+    for (const auto& r : registry.readers())
+      if (r.type == name)
+        for (const auto& e : r.extensions) exts_r.push_back(e);
+    for (const auto& w : registry.writers())
+      if (w.type == name)
+        for (const auto& e : w.extensions) exts_w.push_back(e);
+    j["types"][name] = {{"doc", t.doc}, {"read", exts_r}, {"write", exts_w}};
+  }
+  j["nodes"] = json::object();
+  for (const auto& [id, t] : registry.nodes()) {
+    json n{{"version", t.version}, {"doc", t.doc}, {"inputs", json::array()}, {"outputs", json::array()}, {"params", json::array()}};
+    for (const auto& p : t.inputs) n["inputs"].push_back({{"name", p.name}, {"type", p.type}, {"required", p.required}, {"doc", p.doc}});
+    for (const auto& p : t.outputs) n["outputs"].push_back({{"name", p.name}, {"type", p.type}, {"doc", p.doc}});
+    for (const auto& p : t.params) {
+      json e{{"name", p.name}, {"kind", kind_name(p.kind)}, {"default", param_text(p.default_value)}, {"unit", p.unit}, {"doc", p.doc}};
+      if (p.range.min) e["min"] = *p.range.min;
+      if (p.range.max) e["max"] = *p.range.max;
+      if (!p.choices.empty()) e["choices"] = p.choices;
+      n["params"].push_back(e);
+    }
+    j["nodes"][id] = n;
+  }
+  return j.dump(2) + "\n";
+}
+
+void write_text_file(const std::filesystem::path& path, const std::string& text) {
+  write_atomically(path, path.extension().string(), [&](const std::filesystem::path& tmp) {
+    std::ofstream out(tmp);
+    out << text;
+    out.close();
+    if (!out) throw Error("cannot write " + path.string(), "check the folder exists and is writable");
+  });
+}
+
+}  // namespace mf

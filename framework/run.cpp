@@ -1,0 +1,423 @@
+// The executor: per instance, key = H(type, version, params, input digests); a hit loads lazily, a miss
+// runs the pure node function and stores its outputs atomically. Identical outputs give identical
+// digests, so consumers of a rebuilt-but-unchanged value hit the cache (early cutoff).
+#include "framework/run.h"
+
+#include <chrono>
+#include <cmath>
+#include <mutex>
+#include <set>
+#include <sys/resource.h>
+#include <tbb/global_control.h>
+#include <tbb/info.h>
+#include <tbb/task_arena.h>
+#include <tbb/task_group.h>
+
+#include "framework/run_record.h"
+
+namespace mf {
+
+const char* status_name(NodeStatus s) {
+  switch (s) {
+    case NodeStatus::Pending: return "pending";
+    case NodeStatus::Ran: return "ran";
+    case NodeStatus::Cached: return "cached";
+    case NodeStatus::Failed: return "failed";
+    case NodeStatus::Skipped: return "skipped";
+  }
+  return "?";
+}
+
+bool RunReport::ok() const {
+  if (cancelled) return false;
+  for (const auto& n : nodes)
+    if (n.status == NodeStatus::Failed || n.status == NodeStatus::Skipped) return false;
+  for (const auto& o : outputs)
+    if (o.status == "failed" || o.status == "skipped") return false;
+  return true;
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// A value known by digest; loaded on first use (from the cache, a file, or a recomputation).
+struct Slot {
+  Digest digest;
+  std::mutex mutex;
+  ValuePtr value;
+  std::function<ValuePtr()> load;
+  ValuePtr get() {
+    std::lock_guard lock(mutex);
+    if (!value) value = load();
+    return value;
+  }
+};
+
+class NodeContext final : public Context {
+ public:
+  NodeContext(const std::string& id, ProgressSink* sink, const std::atomic<bool>* user_cancel,
+              const std::atomic<bool>* stop, int threads)
+      : id_(id), sink_(sink), user_cancel_(user_cancel), stop_(stop), threads_(threads) {}
+  void progress(double f) const override {
+    if (sink_) sink_->progress(id_, f);
+  }
+  bool cancelled() const override { return (user_cancel_ && user_cancel_->load()) || stop_->load(); }
+  void log(std::string_view m) const override {
+    if (sink_) sink_->log(id_, std::string(m));
+  }
+  int threads() const override { return threads_; }
+
+ private:
+  std::string id_;
+  ProgressSink* sink_;
+  const std::atomic<bool>* user_cancel_;
+  const std::atomic<bool>* stop_;
+  int threads_;
+};
+
+class Executor {
+ public:
+  Executor(const Registry& reg, const Pipeline& pipe, const Cache& cache, const RunOptions& opt)
+      : reg_(reg), pipe_(pipe), cache_(cache), opt_(opt), inputs_(pipe.inputs.size()), records_(pipe.nodes.size()) {
+    outputs_.resize(pipe.nodes.size());
+    for (std::size_t i = 0; i < pipe.nodes.size(); ++i) {
+      const auto& inst = pipe.nodes[i];
+      outputs_[i] = std::vector<std::unique_ptr<Slot>>(inst.type->outputs.size());
+      for (auto& s : outputs_[i]) s = std::make_unique<Slot>();
+      auto& r = records_[i];
+      r.id = inst.id;
+      r.type = inst.type->id;
+      r.version = inst.type->version;
+      r.variants = inst.variants;
+    }
+    for (auto& s : inputs_) s = std::make_unique<Slot>();
+    successors_.resize(pipe.nodes.size());
+    pending_ = std::vector<std::atomic<int>>(pipe.nodes.size());
+    for (std::size_t i = 0; i < pipe.nodes.size(); ++i) {
+      std::set<int> preds = predecessors(static_cast<int>(i));
+      pending_[i] = static_cast<int>(preds.size());
+      for (int p : preds) successors_[p].push_back(static_cast<int>(i));
+    }
+  }
+
+  std::set<int> predecessors(int i) const {
+    std::set<int> preds;
+    const auto& inst = pipe_.nodes[i];
+    for (const auto& s : inst.inputs)
+      if (s.kind == Source::Kind::NodeOutput) preds.insert(s.index);
+    for (const auto& p : inst.params)
+      if (p.bound) preds.insert(p.from.index);
+    return preds;
+  }
+
+  RunReport run() {
+    const auto t0 = Clock::now();
+    int threads = opt_.threads > 0 ? opt_.threads : tbb::info::default_concurrency();
+    tbb::global_control budget(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(threads));
+    threads_ = threads;
+    for (std::size_t k = 0; k < pipe_.inputs.size(); ++k) {
+      const auto& in = pipe_.inputs[k];
+      auto& slot = *inputs_[k];
+      slot.load = [this, &in]() {
+        const FileReader* reader = reg_.reader_for(in.type, in.path);
+        return reader->read(in.path, in.options);
+      };
+    }
+    // Input digests first (usually memo hits); a failure here stops the run with a clear message.
+    std::string input_error;
+    tbb::task_group inputs_group;
+    std::mutex err_mutex;
+    for (std::size_t k = 0; k < pipe_.inputs.size(); ++k)
+      inputs_group.run([&, k] {
+        try {
+          ValuePtr v;
+          inputs_[k]->digest = input_digest(reg_, cache_, pipe_.inputs[k], &v);
+          if (v) inputs_[k]->value = std::move(v);
+        } catch (const std::exception& e) {
+          std::lock_guard lock(err_mutex);
+          input_error += std::string(input_error.empty() ? "" : "\n") + e.what();
+        }
+      });
+    inputs_group.wait();
+    RunReport report;
+    report.graph_file = pipe_.graph_file.string();
+    report.variants = pipe_.variants;
+    if (!input_error.empty()) {
+      for (auto& r : records_) {
+        r.status = NodeStatus::Skipped;
+        r.note = "graph input could not be read";
+      }
+      report.nodes = records_;
+      NodeRecord failure;
+      failure.id = "(inputs)";
+      failure.type = "input";
+      failure.status = NodeStatus::Failed;
+      failure.error = input_error;
+      report.nodes.insert(report.nodes.begin(), failure);
+      report.total_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+      return report;
+    }
+    for (std::size_t i = 0; i < pipe_.nodes.size(); ++i)
+      if (pending_[i] == 0) group_.run([this, i] { process(static_cast<int>(i)); });
+    group_.wait();
+    write_outputs(report);
+    report.nodes = records_;
+    report.cancelled = opt_.cancel && opt_.cancel->load();
+    report.total_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+    struct rusage usage {};
+    getrusage(RUSAGE_SELF, &usage);
+    report.peak_memory_bytes = static_cast<std::uint64_t>(usage.ru_maxrss) * 1024;
+    save_run_record(cache_, pipe_, report);
+    return report;
+  }
+
+ private:
+  Slot& slot_of(const Source& s) {
+    return s.kind == Source::Kind::GraphInput ? *inputs_[s.index] : *outputs_[s.index][s.port];
+  }
+
+  bool stopped() const { return stop_.load() || (opt_.cancel && opt_.cancel->load()); }
+
+  void finish(int i) {
+    if (opt_.progress) opt_.progress->finished(records_[i]);
+    for (int s : successors_[i])
+      if (--pending_[s] == 0) group_.run([this, s] { process(s); });
+  }
+
+  // Resolves bound params from upstream numbers; checks them against the spec.
+  std::vector<ParamValue> resolve_params(int i) {
+    const auto& inst = pipe_.nodes[i];
+    std::vector<ParamValue> values;
+    for (std::size_t p = 0; p < inst.params.size(); ++p) {
+      const auto& slot = inst.params[p];
+      const auto& spec = inst.type->params[p];
+      if (!slot.bound) {
+        values.push_back(slot.literal);
+        continue;
+      }
+      ValuePtr v = get_value(slot.from);
+      std::optional<double> number;
+      std::string available;
+      for (const auto& n : v->numbers()) {
+        if (n.name == slot.key) number = n.value;
+        available += (available.empty() ? "" : ", ") + n.name;
+      }
+      const auto& src = pipe_.nodes[slot.from.index];
+      const std::string from = src.id + "." + src.type->outputs[slot.from.port].name;
+      if (!number)
+        throw Error("param '" + spec.name + "' is bound to '" + slot.key + "' of " + from + ", which has no such number",
+                    available.empty() ? "that output exposes no numbers" : "it has: " + available);
+      ParamValue value;
+      if (spec.kind == ParamKind::Float) value = *number;
+      else if (spec.kind == ParamKind::Bool) value = *number != 0;
+      else {
+        if (*number != std::round(*number))
+          throw Error("param '" + spec.name + "' takes a whole number but " + from + " gives " + param_text(*number));
+        value = static_cast<std::int64_t>(std::llround(*number));
+      }
+      if (auto bad = check_param(spec, value))
+        throw Error("param '" + spec.name + "' = " + param_text(value) + " (from " + from + ") " + *bad, spec.doc);
+      values.push_back(value);
+    }
+    return values;
+  }
+
+  ValuePtr get_value(const Source& s) {
+    Slot& slot = slot_of(s);
+    try {
+      return slot.get();
+    } catch (const CorruptEntry& e) {
+      // A damaged entry upstream: recompute that node now (its own inputs load the same way).
+      const int producer = s.index;
+      {
+        std::lock_guard lock(notes_mutex_);
+        records_[producer].note = std::string(e.what()) + "; recomputed";
+      }
+      if (opt_.progress) opt_.progress->log(pipe_.nodes[producer].id, e.what());
+      compute(producer, resolve_params(producer));
+      return slot.get();
+    }
+  }
+
+  Digest key_of(int i, const std::vector<ParamValue>& params) {
+    const auto& inst = pipe_.nodes[i];
+    std::vector<Digest> digests;
+    for (const auto& s : inst.inputs) digests.push_back(s.kind == Source::Kind::None ? Digest{} : slot_of(s).digest);
+    return node_key(*inst.type, params, digests);
+  }
+
+  // Runs the node function and stores the result; sets the output slots to the fresh values.
+  void compute(int i, const std::vector<ParamValue>& params) {
+    const auto& inst = pipe_.nodes[i];
+    std::vector<ValuePtr> in_values(inst.inputs.size());
+    for (std::size_t p = 0; p < inst.inputs.size(); ++p)
+      if (inst.inputs[p].kind != Source::Kind::None) in_values[p] = get_value(inst.inputs[p]);
+    NodeContext ctx(inst.id, opt_.progress, opt_.cancel, &stop_, threads_);
+    auto outs = inst.type->run(in_values, params, ctx);
+    std::vector<Digest> digests;
+    std::vector<std::string> names;
+    for (std::size_t p = 0; p < outs.size(); ++p) {
+      if (outs[p]->type_name() != inst.type->outputs[p].type)
+        throw Error("output '" + inst.type->outputs[p].name + "' is a " + std::string(outs[p]->type_name()) +
+                    ", declared " + inst.type->outputs[p].type, "this is a bug in the node");
+      digests.push_back(outs[p]->digest());
+      names.push_back(inst.type->outputs[p].name);
+    }
+    const Digest key = key_of(i, params);
+    try {
+      cache_.store(key, inst.type->id, inst.type->version, names, outs, digests);
+    } catch (const std::exception& e) {
+      if (opt_.progress) opt_.progress->log(inst.id, std::string("result not cached: ") + e.what());
+    }
+    auto& r = records_[i];
+    r.outputs = digests;
+    r.numbers.clear();
+    for (std::size_t p = 0; p < outs.size(); ++p) {
+      for (const auto& n : outs[p]->numbers()) r.numbers.push_back({names[p] + "." + n.name, n.value, n.unit});
+      auto& slot = *outputs_[i][p];
+      std::lock_guard lock(slot.mutex);
+      slot.digest = digests[p];
+      slot.value = outs[p];
+      slot.load = [v = outs[p]] { return v; };
+    }
+  }
+
+  void process(int i) {
+    auto& r = records_[i];
+    const auto& inst = pipe_.nodes[i];
+    const auto t0 = Clock::now();
+    for (int p : predecessors(i)) {
+      auto st = records_[p].status;
+      if (st == NodeStatus::Failed || st == NodeStatus::Skipped) {
+        r.status = NodeStatus::Skipped;
+        r.note = "upstream '" + records_[p].id + "' " + status_name(st);
+        finish(i);
+        return;
+      }
+    }
+    if (stopped()) {
+      r.status = NodeStatus::Skipped;
+      r.note = opt_.cancel && opt_.cancel->load() ? "cancelled" : "not started: another node failed (use --keep-going)";
+      finish(i);
+      return;
+    }
+    try {
+      auto params = resolve_params(i);
+      for (std::size_t p = 0; p < params.size(); ++p) r.params.push_back({inst.type->params[p].name, param_text(params[p])});
+      for (std::size_t p = 0; p < inst.inputs.size(); ++p)
+        if (inst.inputs[p].kind != Source::Kind::None) r.inputs.push_back({inst.type->inputs[p].name, slot_of(inst.inputs[p]).digest});
+      r.key = key_of(i, params);
+      std::string problem;
+      auto entry = cache_.lookup(r.key, &problem);
+      if (!problem.empty()) r.note = problem;
+      if (entry && entry->outputs.size() == inst.type->outputs.size()) {
+        r.status = NodeStatus::Cached;
+        for (std::size_t p = 0; p < entry->outputs.size(); ++p) {
+          const auto& o = entry->outputs[p];
+          for (const auto& n : o.numbers) r.numbers.push_back({o.name + "." + n.name, n.value, n.unit});
+          r.outputs.push_back(o.digest);
+          auto& slot = *outputs_[i][p];
+          slot.digest = o.digest;
+          slot.load = [this, e = *entry, p] { return cache_.load(reg_, e, p); };
+        }
+      } else {
+        if (opt_.progress) opt_.progress->started(inst.id, inst.type->id);
+        compute(i, params);
+        r.status = NodeStatus::Ran;
+      }
+    } catch (const Cancelled&) {
+      r.status = NodeStatus::Skipped;
+      r.note = "cancelled while running";
+    } catch (const Error& e) {
+      r.status = NodeStatus::Failed;
+      r.error = e.what();
+      r.help = e.help();
+    } catch (const std::exception& e) {
+      r.status = NodeStatus::Failed;
+      r.error = e.what();
+    }
+    r.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+    if (r.status == NodeStatus::Failed && !opt_.keep_going) stop_ = true;
+    finish(i);
+  }
+
+  void write_outputs(RunReport& report) {
+    auto previous = load_output_stamps(cache_, pipe_);
+    for (const auto& o : pipe_.outputs) {
+      OutputRecord rec{o.name, o.variant, o.path.string(), "skipped", {}, {}};
+      if (o.from.kind == Source::Kind::NodeOutput) {
+        auto st = records_[o.from.index].status;
+        if (st == NodeStatus::Ran || st == NodeStatus::Cached) {
+          rec.digest = slot_of(o.from).digest;
+          if (o.path.empty()) rec.status = "unchanged";
+          else if (output_is_current(previous, o.path, rec.digest)) rec.status = "unchanged";
+          else {
+            try {
+              ValuePtr v = get_value(o.from);
+              reg_.writer_for(std::string(v->type_name()), o.path)->write(*v, o.path);
+              rec.status = "written";
+            } catch (const std::exception& e) {
+              rec.status = "failed";
+              rec.error = e.what();
+            }
+          }
+        }
+      }
+      report.outputs.push_back(std::move(rec));
+    }
+  }
+
+  const Registry& reg_;
+  const Pipeline& pipe_;
+  const Cache& cache_;
+  const RunOptions& opt_;
+  std::vector<std::unique_ptr<Slot>> inputs_;
+  std::vector<std::vector<std::unique_ptr<Slot>>> outputs_;
+  std::vector<NodeRecord> records_;
+  std::vector<std::vector<int>> successors_;
+  std::vector<std::atomic<int>> pending_;
+  std::atomic<bool> stop_{false};
+  std::mutex notes_mutex_;
+  tbb::task_group group_;
+  int threads_ = 1;
+};
+
+}  // namespace
+
+Digest node_key(const NodeType& type, const std::vector<ParamValue>& params, const std::vector<Digest>& inputs) {
+  Hasher h;
+  h.str("morphflow-cache-v1").str(type.id).i64(type.version);
+  for (std::size_t p = 0; p < params.size(); ++p) {
+    h.str(type.params[p].name).u64(params[p].index());
+    std::visit([&h](const auto& v) {
+      using T = std::decay_t<decltype(v)>;
+      if constexpr (std::is_same_v<T, bool>) h.u64(v ? 1 : 0);
+      else if constexpr (std::is_same_v<T, std::int64_t>) h.i64(v);
+      else if constexpr (std::is_same_v<T, double>) h.f64(v);
+      else if constexpr (std::is_same_v<T, std::string>) h.str(v);
+      else if constexpr (std::is_same_v<T, std::vector<double>>) {
+        h.u64(v.size());
+        for (double x : v) h.f64(x);
+      } else if constexpr (std::is_same_v<T, std::vector<std::int64_t>>) {
+        h.u64(v.size());
+        for (auto x : v) h.i64(x);
+      } else {
+        h.u64(v.size());
+        for (const auto& x : v) h.str(x);
+      }
+    }, params[p]);
+  }
+  for (const auto& d : inputs) {
+    if (d.empty()) h.str("absent");
+    else h.digest(d);
+  }
+  return h.finish();
+}
+
+RunReport run_pipeline(const Registry& registry, const Pipeline& pipeline, const Cache& cache, const RunOptions& options) {
+  Executor ex(registry, pipeline, cache, options);
+  return ex.run();
+}
+
+}  // namespace mf

@@ -1,0 +1,86 @@
+// Running a pipeline: scheduling on TBB, cache lookups by content key, early cutoff, cancellation.
+#pragma once
+#include <atomic>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "framework/cache.h"
+#include "framework/graph.h"
+
+namespace mf {
+
+enum class NodeStatus { Pending, Ran, Cached, Failed, Skipped };
+const char* status_name(NodeStatus s);
+
+/// What happened to one instance.
+struct NodeRecord {
+  std::string id, type;
+  int version = 0;
+  std::vector<std::string> variants;
+  NodeStatus status = NodeStatus::Pending;
+  double seconds = 0;
+  Digest key;
+  std::string error, help, note;
+  std::vector<std::pair<std::string, std::string>> params;  ///< name -> canonical text (bound ones resolved)
+  std::vector<std::pair<std::string, Digest>> inputs;       ///< port -> digest (connected ports only)
+  std::vector<Digest> outputs;
+  std::vector<NamedNumber> numbers;  ///< "port.name" -> value, from outputs that expose numbers
+};
+
+struct OutputRecord {
+  std::string name, variant, path;
+  std::string status;  ///< written | unchanged | failed | skipped
+  std::string error;
+  Digest digest;
+};
+
+struct RunReport {
+  std::string graph_file;
+  std::vector<std::string> variants;
+  std::vector<NodeRecord> nodes;
+  std::vector<OutputRecord> outputs;
+  double total_seconds = 0;
+  std::uint64_t peak_memory_bytes = 0;
+  bool cancelled = false;
+  bool ok() const;
+};
+
+/// Receives live events (from worker threads; implementations synchronise).
+class ProgressSink {
+ public:
+  virtual ~ProgressSink() = default;
+  virtual void started(const std::string& id, const std::string& type) {}
+  virtual void progress(const std::string& id, double fraction) {}
+  virtual void log(const std::string& id, const std::string& message) {}
+  virtual void finished(const NodeRecord& record) {}
+};
+
+struct RunOptions {
+  int threads = 0;                        ///< 0 = all cores
+  bool keep_going = false;                ///< let independent branches finish after a failure
+  const std::atomic<bool>* cancel = nullptr;  ///< set by a signal handler
+  ProgressSink* progress = nullptr;
+};
+
+/// Runs every instance not already cached, writes the graph outputs, records the run for `plan`.
+RunReport run_pipeline(const Registry& registry, const Pipeline& pipeline, const Cache& cache, const RunOptions& options);
+
+/// One line of `morphflow plan`.
+struct PlanLine {
+  std::string id, type, status;  ///< cached | run | maybe (depends on an upstream that runs)
+  std::string reason;
+};
+/// What run_pipeline would do and why, compared with the last run of the same graph in this cache.
+std::vector<PlanLine> plan_pipeline(const Registry& registry, const Pipeline& pipeline, const Cache& cache);
+
+/// The cache key: H("morphflow-cache-v1", type id, version, each param (name, kind, canonical bytes) in
+/// declaration order, each input digest in port order; an empty digest = an absent optional input).
+/// Never paths, node ids, run ids or thread counts.
+Digest node_key(const NodeType& type, const std::vector<ParamValue>& params, const std::vector<Digest>& inputs);
+
+/// Content digest of a graph input file, memoised on (path, size, mtime_ns, inode) in the cache.
+/// Sets `value` when it had to read the file.
+Digest input_digest(const Registry& registry, const Cache& cache, const InputSlot& input, ValuePtr* value);
+
+}  // namespace mf
