@@ -12,3 +12,17 @@ function(mf_test_dir name dir)
     MF_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
   add_test(NAME ${name} COMMAND ${name} --order rand --rng-seed 7)
 endfunction()
+
+add_library(mf_wrong_abi_plugin MODULE fixtures/wrong_abi_plugin.cpp)
+target_link_libraries(mf_wrong_abi_plugin PRIVATE mf_framework)
+set_target_properties(mf_wrong_abi_plugin PROPERTIES PREFIX "")
+
+mf_test_dir(test_framework framework mf_nodes mf_framework)
+mf_test_dir(test_nodes_image nodes/image mf_nodes)
+if(TARGET test_framework)
+  add_dependencies(test_framework morphflow morphflow_example mf_wrong_abi_plugin)
+  target_compile_definitions(test_framework PRIVATE
+    MF_MORPHFLOW_EXE="$<TARGET_FILE:morphflow>"
+    MF_EXAMPLE_PLUGIN="$<TARGET_FILE:morphflow_example>"
+    MF_WRONG_ABI_PLUGIN="$<TARGET_FILE:mf_wrong_abi_plugin>")
+endif()
