@@ -45,6 +45,7 @@ std::string encode_header(const CacheEntry& e) {
       w.put(n.value);
       w.put_str(n.unit);
     }
+    w.put_str(o.summary);
   }
   return w.buffer();
 }
@@ -94,6 +95,7 @@ std::optional<CacheEntry> read_header(const fs::path& path, std::string& problem
         n.value = r.get<double>();
         n.unit = r.get_str();
       }
+      o.summary = r.get_str();
       end = std::max(end, o.offset + o.packed_size);
     }
     if (end != size) {
@@ -201,6 +203,7 @@ CacheEntry Cache::store(const Digest& key, const std::string& node_type, int nod
     o.raw_size = raw.size();
     o.checksum = checksum64(packed.data(), packed.size());
     o.numbers = values[i]->numbers();
+    o.summary = values[i]->summary();
     e.outputs.push_back(o);
     payloads.push_back(std::move(packed));
   }

@@ -22,6 +22,7 @@ struct CacheEntry {
     Digest digest;
     std::uint64_t offset = 0, packed_size = 0, raw_size = 0, checksum = 0;
     std::vector<NamedNumber> numbers;  ///< the value's numbers(), so reports need not load it
+    std::string summary;               ///< the value's one-line summary, likewise
   };
   std::vector<Output> outputs;
   std::uint64_t file_size = 0;

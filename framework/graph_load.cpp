@@ -81,6 +81,7 @@ class Expander {
     std::map<std::string, std::vector<RawParam>> param_overrides;  // node id -> params set by the parent
     std::map<std::string, int> state;                           // 1 = expanding, 2 = done
     std::map<std::string, std::map<std::string, Source>> outputs;  // node id -> port -> source
+    std::map<std::string, std::map<std::string, std::string>> failed;  // invalid node -> port -> type
     std::vector<std::string> stack;
     std::vector<fs::path> files;  // subgraph nesting, to refuse recursive graphs
   };
@@ -105,11 +106,15 @@ class Expander {
   }
 
   // Resolves "input" or "node.port" in a scope. Returns a None source on error (already reported).
-  Source resolve(Scope& scope, const std::string& text, const SourceLoc& loc) {
+  // `type` is set even when the source node itself is invalid, so its consumers can still be checked.
+  Source resolve(Scope& scope, const std::string& text, const SourceLoc& loc, std::string* type = nullptr) {
     auto [node, port] = split_last_dot(text);
     if (port.empty()) {
       auto it = scope.inputs.find(text);
-      if (it != scope.inputs.end()) return it->second;
+      if (it != scope.inputs.end()) {
+        if (type && it->second.kind != Source::Kind::None) *type = pipe_.source_type(it->second);
+        return it->second;
+      }
       std::vector<std::string> names;
       for (const auto& [n, s] : scope.inputs) names.push_back(n);
       for (const auto& n : scope.doc->nodes) names.push_back(n.id);
@@ -127,10 +132,18 @@ class Expander {
       error(loc, "unknown node '" + node + "' in source '" + text + "'", did_you_mean(node, ids, "check the node ids under 'nodes'"));
       return {};
     }
-    if (!expand_node(scope, *decl)) return {};
+    if (!expand_node(scope, *decl)) {
+      if (type)
+        if (auto f = scope.failed.find(node); f != scope.failed.end())
+          if (auto p = f->second.find(port); p != f->second.end()) *type = p->second;
+      return {};
+    }
     const auto& ports = scope.outputs[node];
     auto it = ports.find(port);
-    if (it != ports.end()) return it->second;
+    if (it != ports.end()) {
+      if (type) *type = pipe_.source_type(it->second);
+      return it->second;
+    }
     std::vector<std::string> names;
     for (const auto& [n, s] : ports) names.push_back(n);
     std::string all;
@@ -173,7 +186,7 @@ class Expander {
     inst.type = type;
     inst.loc = decl.loc;
     inst.inputs.resize(type->inputs.size());
-    bool ok = true;
+    bool ok = true, bad_port = false;
     const std::string who = "node '" + inst.id + "' (" + type->id + ")";
     for (const auto& b : decl.in) {
       auto it = std::find_if(type->inputs.begin(), type->inputs.end(), [&](const PortSpec& p) { return p.name == b.port; });
@@ -183,25 +196,26 @@ class Expander {
         for (const auto& n : names) all += (all.empty() ? "" : ", ") + n;
         error(b.loc, who + " has no input port '" + b.port + "'", did_you_mean(b.port, names, "its inputs are: " + all));
         ok = false;
+        bad_port = true;
         continue;
       }
-      Source s = resolve(scope, b.source, b.loc);
-      if (s.kind == Source::Kind::None) {
-        ok = false;
-        continue;
-      }
-      auto got = pipe_.source_type(s);
-      if (got != it->type) {
+      std::string got;
+      Source s = resolve(scope, b.source, b.loc, &got);
+      if (!got.empty() && got != it->type) {
         error(b.loc, "type mismatch: input '" + b.port + "' of " + who + " takes " + it->type + " but '" + b.source +
                          "' is " + got,
               "connect an output of type " + it->type);
         ok = false;
         continue;
       }
+      if (s.kind == Source::Kind::None) {
+        ok = false;
+        continue;
+      }
       inst.inputs[it - type->inputs.begin()] = s;
     }
     for (std::size_t i = 0; i < type->inputs.size(); ++i)
-      if (type->inputs[i].required && inst.inputs[i].kind == Source::Kind::None &&
+      if (!bad_port && type->inputs[i].required && inst.inputs[i].kind == Source::Kind::None &&
           std::none_of(decl.in.begin(), decl.in.end(), [&](const PortBinding& b) { return b.port == type->inputs[i].name; })) {
         error(decl.loc, "required input '" + type->inputs[i].name + "' of " + who + " is not connected",
               "add it under 'in:', e.g. in: {" + type->inputs[i].name + ": SOURCE}");
@@ -267,7 +281,10 @@ class Expander {
         ok = false;
       }
     }
-    if (!ok) return false;
+    if (!ok) {
+      for (const auto& p : type->outputs) scope.failed[decl.id][p.name] = p.type;
+      return false;
+    }
     int index = add_instance(std::move(inst));
     auto& outs = scope.outputs[decl.id];
     for (std::size_t p = 0; p < type->outputs.size(); ++p)

@@ -71,6 +71,9 @@ std::string report_json(const RunReport& report) {
     for (const auto& num : n.numbers) e["scalars"][num.name] = {{"value", num.value}, {"unit", num.unit}};
     e["params"] = json::object();
     for (const auto& [k, v] : n.params) e["params"][k] = v;
+    e["outputs"] = json::array();
+    for (std::size_t k = 0; k < n.outputs.size(); ++k)
+      e["outputs"].push_back({{"digest", n.outputs[k].hex()}, {"summary", k < n.summaries.size() ? n.summaries[k] : ""}});
     if (!n.error.empty()) e["error"] = n.error;
     if (!n.help.empty()) e["help"] = n.help;
     if (!n.note.empty()) e["note"] = n.note;

@@ -272,6 +272,8 @@ class Executor {
     }
     auto& r = records_[i];
     r.outputs = digests;
+    r.summaries.clear();
+    for (const auto& v : outs) r.summaries.push_back(v->summary());
     r.numbers.clear();
     for (std::size_t p = 0; p < outs.size(); ++p) {
       for (const auto& n : outs[p]->numbers()) r.numbers.push_back({names[p] + "." + n.name, n.value, n.unit});
@@ -317,6 +319,7 @@ class Executor {
           const auto& o = entry->outputs[p];
           for (const auto& n : o.numbers) r.numbers.push_back({o.name + "." + n.name, n.value, n.unit});
           r.outputs.push_back(o.digest);
+          r.summaries.push_back(o.summary);
           auto& slot = *outputs_[i][p];
           slot.digest = o.digest;
           slot.load = [this, e = *entry, p] { return cache_.load(reg_, e, p); };

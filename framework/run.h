@@ -25,6 +25,7 @@ struct NodeRecord {
   std::vector<std::pair<std::string, std::string>> params;  ///< name -> canonical text (bound ones resolved)
   std::vector<std::pair<std::string, Digest>> inputs;       ///< port -> digest (connected ports only)
   std::vector<Digest> outputs;
+  std::vector<std::string> summaries;  ///< one line per output, e.g. "image 64x64x64 @ 2x2x2 mm, range [0, 152]"
   std::vector<NamedNumber> numbers;  ///< "port.name" -> value, from outputs that expose numbers
 };
 
