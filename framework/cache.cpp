@@ -4,7 +4,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
-#include <zstd.h>
+#include "framework/packed.h"
 
 #include "framework/error.h"
 
@@ -160,22 +160,14 @@ ValuePtr Cache::load(const Registry& registry, const CacheEntry& entry, std::siz
                        "'): " + why + "; the entry was removed");
   };
   const TypeInfo* type = registry.find_type(o.type);
-  if (!type) fail("value type '" + o.type + "' is not registered (a plugin missing?)");
-  std::string packed;
+  if (!type) return fail("value type '" + o.type + "' is not registered (a plugin missing?)");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return fail("cannot open the file");
+  in.seekg(static_cast<std::streamoff>(o.offset));
   try {
-    packed = read_bytes(path, o.offset, o.packed_size);
+    return read_packed(in, {o.raw_size, o.packed_size, o.checksum}, type->decode);
   } catch (const std::exception& e) {
     return fail(e.what());
-  }
-  if (checksum64(packed.data(), packed.size()) != o.checksum) return fail("checksum mismatch");
-  std::string raw(o.raw_size, '\0');
-  auto n = ZSTD_decompress(raw.data(), raw.size(), packed.data(), packed.size());
-  if (ZSTD_isError(n) || n != o.raw_size) return fail("cannot decompress");
-  try {
-    ByteReader r(raw);
-    return type->decode(r);
-  } catch (const std::exception& e) {
-    return fail(std::string("cannot decode: ") + e.what());
   }
 }
 
@@ -186,47 +178,43 @@ CacheEntry Cache::store(const Digest& key, const std::string& node_type, int nod
   e.key = key;
   e.node_type = node_type;
   e.node_version = node_version;
-  std::vector<std::string> payloads;
   for (std::size_t i = 0; i < values.size(); ++i) {
-    ByteWriter w;
-    values[i]->encode(w);
-    const std::string& raw = w.buffer();
-    std::string packed(ZSTD_compressBound(raw.size()), '\0');
-    auto n = ZSTD_compress(packed.data(), packed.size(), raw.data(), raw.size(), 1);
-    if (ZSTD_isError(n)) throw Error(std::string("zstd failed: ") + ZSTD_getErrorName(n));
-    packed.resize(n);
     CacheEntry::Output o;
     o.name = names[i];
     o.type = std::string(values[i]->type_name());
     o.digest = digests[i];
-    o.packed_size = packed.size();
-    o.raw_size = raw.size();
-    o.checksum = checksum64(packed.data(), packed.size());
     o.numbers = values[i]->numbers();
     o.summary = values[i]->summary();
     e.outputs.push_back(o);
-    payloads.push_back(std::move(packed));
   }
-  // Offsets depend on the header length, which does not depend on the offsets' values (fixed width).
-  std::uint64_t offset = 16 + encode_header(e).size() + 8;
-  for (auto& o : e.outputs) {
-    o.offset = offset;
-    offset += o.packed_size;
-  }
-  std::string header = encode_header(e);
-  std::uint64_t header_len = header.size(), sum = checksum64(header.data(), header.size());
+  // The header's length does not depend on the offsets, sizes and checksums (fixed width), so a
+  // placeholder is written first and overwritten once the payloads have been streamed.
+  const std::uint64_t header_len = encode_header(e).size();
   auto path = entry_path(key);
   write_atomically(path, ".mfc", [&](const fs::path& tmp) {
     std::ofstream out(tmp, std::ios::binary);
     out.write(kMagic, 8);
     out.write(reinterpret_cast<const char*>(&header_len), 8);
+    out.write(std::string(header_len + 8, '\0').data(), static_cast<std::streamsize>(header_len + 8));
+    std::uint64_t offset = 16 + header_len + 8;
+    for (std::size_t i = 0; i < values.size(); ++i) {
+      PackedInfo info = write_packed(*values[i], out);
+      auto& o = e.outputs[i];
+      o.offset = offset;
+      o.packed_size = info.packed_size;
+      o.raw_size = info.raw_size;
+      o.checksum = info.checksum;
+      offset += info.packed_size;
+    }
+    std::string header = encode_header(e);
+    std::uint64_t sum = checksum64(header.data(), header.size());
+    out.seekp(16);
     out.write(header.data(), static_cast<std::streamsize>(header.size()));
     out.write(reinterpret_cast<const char*>(&sum), 8);
-    for (const auto& p : payloads) out.write(p.data(), static_cast<std::streamsize>(p.size()));
     out.close();
     if (!out) throw Error("cannot write cache entry " + path.string(), "check the free disk space of the cache folder");
+    e.file_size = offset;
   });
-  e.file_size = offset;
   return e;
 }
 

@@ -52,6 +52,11 @@ Digest digest_of(const void* data, std::size_t size) {
 
 std::uint64_t checksum64(const void* data, std::size_t size) { return XXH3_64bits(data, size); }
 
+Checksum::Checksum() : state_(XXH3_createState()) { XXH3_64bits_reset(static_cast<XXH3_state_t*>(state_)); }
+Checksum::~Checksum() { XXH3_freeState(static_cast<XXH3_state_t*>(state_)); }
+void Checksum::update(const void* data, std::size_t size) { XXH3_64bits_update(static_cast<XXH3_state_t*>(state_), data, size); }
+std::uint64_t Checksum::value() const { return XXH3_64bits_digest(static_cast<XXH3_state_t*>(state_)); }
+
 std::string Digest::hex() const {
   static const char* kDigits = "0123456789abcdef";
   std::string out(32, '0');

@@ -46,4 +46,18 @@ Digest digest_of(const void* data, std::size_t size);
 /// One-shot XXH3-64 of a buffer (checksums).
 std::uint64_t checksum64(const void* data, std::size_t size);
 
+/// Streaming XXH3-64, for checksums of data that passes through in chunks.
+class Checksum {
+ public:
+  Checksum();
+  ~Checksum();
+  Checksum(const Checksum&) = delete;
+  Checksum& operator=(const Checksum&) = delete;
+  void update(const void* data, std::size_t size);
+  std::uint64_t value() const;
+
+ private:
+  void* state_;
+};
+
 }  // namespace mf

@@ -4,9 +4,9 @@
 #include <fstream>
 #include <random>
 #include <unistd.h>
-#include <zstd.h>
 
 #include "framework/error.h"
+#include "framework/packed.h"
 
 namespace mf {
 
@@ -117,48 +117,50 @@ void write_atomically(const std::filesystem::path& path, const std::string& exte
 }
 
 namespace {
-constexpr char kNativeMagic[8] = {'M', 'F', 'V', 'A', 'L', 'U', 'E', '1'};
+constexpr char kNativeMagic[8] = {'M', 'F', 'V', 'A', 'L', 'U', 'E', '2'};
 }
 
+// .mfv: magic, type name, then the packed value; sizes and checksum follow it, at the end of the file.
 void add_native_format(Registry& registry, const std::string& type) {
   registry.add_reader({type, {".mfv"}, [&registry, type](const std::filesystem::path& path, const ReadOptions&) {
                          std::ifstream in(path, std::ios::binary);
                          if (!in) throw Error("cannot open '" + path.string() + "'", "check that the file exists");
-                         std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-                         ByteReader r(bytes);
-                         std::string magic(8, ' ');
-                         for (auto& c : magic) c = r.get<char>();
-                         if (magic != std::string(kNativeMagic, 8))
-                           throw Error("'" + path.string() + "' is not a morphflow .mfv file");
-                         auto stored_type = r.get_str();
-                         if (stored_type != type)
-                           throw Error("'" + path.string() + "' holds a " + stored_type + ", not a " + type,
-                                       "connect it to an input of type " + stored_type);
-                         auto raw_size = r.get<std::uint64_t>();
-                         auto packed = r.get_str();
-                         std::string raw(raw_size, '\0');
-                         auto n = ZSTD_decompress(raw.data(), raw.size(), packed.data(), packed.size());
-                         if (ZSTD_isError(n) || n != raw_size)
-                           throw Error("'" + path.string() + "' is corrupt (zstd: " +
-                                       (ZSTD_isError(n) ? ZSTD_getErrorName(n) : "size mismatch") + ")");
-                         ByteReader payload(raw);
-                         return registry.find_type(type)->decode(payload);
+                         auto bad = [&](const std::string& why) {
+                           return Error("'" + path.string() + "' is not a readable morphflow .mfv file: " + why,
+                                        "write it again with morphflow");
+                         };
+                         char magic[8] = {};
+                         in.read(magic, 8);
+                         if (!in || std::string(magic, 8) != std::string(kNativeMagic, 8)) throw bad("bad magic");
+                         std::uint64_t name_len = 0;
+                         in.read(reinterpret_cast<char*>(&name_len), 8);
+                         if (!in || name_len > 256) throw bad("bad header");
+                         std::string stored(name_len, '\0');
+                         in.read(stored.data(), static_cast<std::streamsize>(name_len));
+                         if (stored != type)
+                           throw Error("'" + path.string() + "' holds a " + stored + ", not a " + type,
+                                       "connect it to an input of type " + stored);
+                         const auto start = in.tellg();
+                         PackedInfo info;
+                         in.seekg(-24, std::ios::end);
+                         in.read(reinterpret_cast<char*>(&info), 24);
+                         if (!in) throw bad("file is truncated");
+                         in.seekg(start);
+                         try {
+                           return read_packed(in, info, registry.find_type(type)->decode);
+                         } catch (const std::exception& e) {
+                           throw bad(e.what());
+                         }
                        }});
   registry.add_writer({type, {".mfv"}, [type](const Value& value, const std::filesystem::path& path) {
-                         ByteWriter w;
-                         value.encode(w);
-                         const std::string& raw = w.buffer();
-                         std::string packed(ZSTD_compressBound(raw.size()), '\0');
-                         auto n = ZSTD_compress(packed.data(), packed.size(), raw.data(), raw.size(), 3);
-                         packed.resize(n);
-                         ByteWriter file;
-                         for (char c : kNativeMagic) file.put(c);
-                         file.put_str(type);
-                         file.put<std::uint64_t>(raw.size());
-                         file.put_str(packed);
                          write_atomically(path, ".mfv", [&](const std::filesystem::path& tmp) {
                            std::ofstream out(tmp, std::ios::binary);
-                           out.write(file.buffer().data(), static_cast<std::streamsize>(file.buffer().size()));
+                           out.write(kNativeMagic, 8);
+                           std::uint64_t name_len = type.size();
+                           out.write(reinterpret_cast<const char*>(&name_len), 8);
+                           out.write(type.data(), static_cast<std::streamsize>(type.size()));
+                           PackedInfo info = write_packed(value, out);
+                           out.write(reinterpret_cast<const char*>(&info), 24);
                            out.close();
                            if (!out) throw Error("cannot write '" + path.string() + "'", "check the disk space and permissions");
                          });

@@ -47,10 +47,17 @@ struct Slot {
   std::mutex mutex;
   ValuePtr value;
   std::function<ValuePtr()> load;
+  std::atomic<int> consumers{0};  // instances (and graph outputs) still to read it
   ValuePtr get() {
     std::lock_guard lock(mutex);
     if (!value) value = load();
     return value;
+  }
+  // Drops the in-memory value once its last consumer is done; it can be loaded again from its source.
+  void release() {
+    if (--consumers > 0) return;
+    std::lock_guard lock(mutex);
+    if (load) value.reset();
   }
 };
 
@@ -92,6 +99,13 @@ class Executor {
       r.variants = inst.variants;
     }
     for (auto& s : inputs_) s = std::make_unique<Slot>();
+    for (const auto& inst : pipe.nodes) {
+      for (const auto& s : inst.inputs)
+        if (s.kind != Source::Kind::None) ++slot_of(s).consumers;
+      for (const auto& p : inst.params)
+        if (p.bound) ++slot_of(p.from).consumers;
+    }
+    for (const auto& o : pipe.outputs) ++slot_of(o.from).consumers;
     successors_.resize(pipe.nodes.size());
     pending_ = std::vector<std::atomic<int>>(pipe.nodes.size());
     for (std::size_t i = 0; i < pipe.nodes.size(); ++i) {
@@ -181,6 +195,11 @@ class Executor {
 
   void finish(int i) {
     if (opt_.progress) opt_.progress->finished(records_[i]);
+    const auto& inst = pipe_.nodes[i];
+    for (const auto& s : inst.inputs)
+      if (s.kind != Source::Kind::None) slot_of(s).release();
+    for (const auto& p : inst.params)
+      if (p.bound) slot_of(p.from).release();
     for (int s : successors_[i])
       if (--pending_[s] == 0) group_.run([this, s] { process(s); });
   }
@@ -265,8 +284,9 @@ class Executor {
       names.push_back(inst.type->outputs[p].name);
     }
     const Digest key = key_of(i, params);
+    std::optional<CacheEntry> stored;
     try {
-      cache_.store(key, inst.type->id, inst.type->version, names, outs, digests);
+      stored = cache_.store(key, inst.type->id, inst.type->version, names, outs, digests);
     } catch (const std::exception& e) {
       if (opt_.progress) opt_.progress->log(inst.id, std::string("result not cached: ") + e.what());
     }
@@ -281,7 +301,9 @@ class Executor {
       std::lock_guard lock(slot.mutex);
       slot.digest = digests[p];
       slot.value = outs[p];
-      slot.load = [v = outs[p]] { return v; };
+      // Once stored, the value can be dropped from memory after its consumers and reloaded if needed.
+      if (stored) slot.load = [this, e = *stored, p] { return cache_.load(reg_, e, p); };
+      else slot.load = [v = outs[p]] { return v; };
     }
   }
 
@@ -367,6 +389,7 @@ class Executor {
           }
         }
       }
+      slot_of(o.from).release();
       report.outputs.push_back(std::move(rec));
     }
   }
