@@ -243,6 +243,9 @@ std::vector<std::string> Cache::verify(const Registry& registry) const {
       fs::remove(it->path(), ec);
       continue;
     }
+    // An entry of a type this registry lacks (a plugin not loaded) cannot be checked: keep it.
+    if (std::any_of(e->outputs.begin(), e->outputs.end(), [&](const CacheEntry::Output& o) { return !registry.find_type(o.type); }))
+      continue;
     try {
       for (std::size_t i = 0; i < e->outputs.size(); ++i) load(registry, *e, i);
     } catch (const CorruptEntry& c) {

@@ -16,6 +16,7 @@ struct RawParam {
   bool bound = false;
   std::string from, key;
   std::string text;
+  SourceLoc name_loc;  ///< of the param's name (errors about the name point here, about the value at `loc`)
 };
 
 struct InputDecl {
@@ -26,7 +27,8 @@ struct InputDecl {
 
 struct PortBinding {
   std::string port, source;
-  SourceLoc loc;
+  SourceLoc loc;       ///< of the source
+  SourceLoc port_loc;  ///< of the port name
 };
 
 struct NodeDecl {
@@ -64,6 +66,7 @@ struct GraphDoc {
   std::vector<NodeDecl> nodes;
   std::vector<OutputDecl> outputs;
   std::vector<VariantDecl> variants;
+  bool unreadable = false;  ///< missing or not YAML: already reported, nothing else to check
   const NodeDecl* find_node(const std::string& id) const;
 };
 

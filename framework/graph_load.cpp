@@ -173,6 +173,7 @@ class Expander {
   }
 
   bool expand_plain(Scope& scope, const NodeDecl& decl) {
+    if (decl.type.empty() && decl.type_loc.line == 0) return false;  // neither type nor graph: reported by the parser
     const NodeType* type = reg_.find(decl.type);
     if (!type) {
       std::vector<std::string> ids;
@@ -194,7 +195,7 @@ class Expander {
         auto names = names_of(type->inputs);
         std::string all;
         for (const auto& n : names) all += (all.empty() ? "" : ", ") + n;
-        error(b.loc, who + " has no input port '" + b.port + "'", did_you_mean(b.port, names, "its inputs are: " + all));
+        error(b.port_loc, who + " has no input port '" + b.port + "'", did_you_mean(b.port, names, "its inputs are: " + all));
         ok = false;
         bad_port = true;
         continue;
@@ -232,7 +233,7 @@ class Expander {
       if (it == type->params.end()) {
         std::vector<std::string> names;
         for (const auto& s : type->params) names.push_back(s.name);
-        error(p.loc, who + " has no param '" + p.name + "'",
+        error(p.name_loc.file.empty() ? p.loc : p.name_loc, who + " has no param '" + p.name + "'",
               did_you_mean(p.name, names, "run `morphflow nodes " + type->id + "` to list its params"));
         ok = false;
         continue;
@@ -242,6 +243,10 @@ class Expander {
         if (it->kind != ParamKind::Float && it->kind != ParamKind::Int && it->kind != ParamKind::Bool) {
           error(p.loc, "param '" + p.name + "' of " + who + " is a " + kind_name(it->kind) + " and cannot be bound",
                 "only number and bool params can take a value from an upstream output");
+          ok = false;
+          continue;
+        }
+        if (p.from.empty()) {  // a binding without 'from': reported by the parser
           ok = false;
           continue;
         }
@@ -298,20 +303,27 @@ class Expander {
       error(decl.type_loc, "graph '" + decl.graph_file + "' includes itself", "a subgraph cannot contain its own file");
       return false;
     }
+    if (!fs::exists(file)) {
+      error(decl.type_loc, "subgraph file '" + decl.graph_file + "' does not exist: " + file.string(),
+            "the path is relative to the graph file that uses it");
+      return false;
+    }
     const GraphDoc& sub = doc_for(file);
+    if (sub.unreadable) return false;  // its syntax error is reported, and nothing else can be checked
     Scope inner;
     inner.doc = &sub;
     inner.prefix = scope.prefix + decl.id + "/";
     inner.files = scope.files;
     inner.files.push_back(file);
-    bool ok = true;
+    bool ok = true, bad_port = false;
     for (const auto& b : decl.in) {
       auto it = std::find_if(sub.inputs.begin(), sub.inputs.end(), [&](const InputDecl& d) { return d.name == b.port; });
       if (it == sub.inputs.end()) {
         std::vector<std::string> names;
         for (const auto& d : sub.inputs) names.push_back(d.name);
-        error(b.loc, "subgraph '" + decl.graph_file + "' has no input '" + b.port + "'", did_you_mean(b.port, names, "see its 'inputs'"));
+        error(b.port_loc, "subgraph '" + decl.graph_file + "' has no input '" + b.port + "'", did_you_mean(b.port, names, "see its 'inputs'"));
         ok = false;
+        bad_port = true;
         continue;
       }
       Source s = resolve(scope, b.source, b.loc);
@@ -330,7 +342,13 @@ class Expander {
     }
     for (const auto& d : sub.inputs) {
       if (inner.inputs.count(d.name)) continue;
+      // Connected to a bad source, or probably meant by a misspelt port: already reported.
+      if (std::any_of(decl.in.begin(), decl.in.end(), [&](const PortBinding& b) { return b.port == d.name; })) continue;
       if (d.default_path.empty()) {
+        if (bad_port) {
+          ok = false;
+          continue;
+        }
         error(decl.loc, "input '" + d.name + "' of subgraph node '" + decl.id + "' is not connected",
               "add it under 'in:' (its type is " + d.type + ")");
         ok = false;
@@ -350,7 +368,8 @@ class Expander {
       if (param.empty() || !sub.find_node(node)) {
         std::vector<std::string> ids;
         for (const auto& n : sub.nodes) ids.push_back(n.id);
-        error(p.loc, "param '" + p.name + "' of subgraph node '" + decl.id + "' names no node of '" + decl.graph_file + "'",
+        error(p.name_loc.file.empty() ? p.loc : p.name_loc,
+              "param '" + p.name + "' of subgraph node '" + decl.id + "' names no node of '" + decl.graph_file + "'",
               "write NODE.PARAM; its nodes are: " + [&] { std::string s; for (auto& i : ids) s += (s.empty() ? "" : ", ") + i; return s; }());
         ok = false;
         continue;
@@ -493,6 +512,7 @@ Pipeline load_pipeline(const Registry& registry, const fs::path& graph_file, con
   // Graph inputs (shared by all variants).
   std::map<std::string, Source> top_inputs;
   for (const auto& in : doc.inputs) {
+    if (in.type.empty()) continue;  // no type: reported by the parser
     if (!registry.find_type(in.type)) {
       std::vector<std::string> names;
       for (const auto& [n, t] : registry.types()) names.push_back(n);
@@ -544,6 +564,7 @@ Pipeline load_pipeline(const Registry& registry, const fs::path& graph_file, con
       if (!scope.inputs.count(in.name)) scope.inputs[in.name] = {};  // reported above; avoid a second error
     for (const auto& n : vdoc.nodes) ex.expand_node(scope, n);
     for (const auto& o : vdoc.outputs) {
+      if (o.from.empty()) continue;  // no 'from': reported by the parser
       Source s = ex.resolve(scope, o.from, o.from_loc);
       if (s.kind == Source::Kind::None) continue;
       OutputSlot slot{o.name, var.name, s, {}};

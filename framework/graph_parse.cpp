@@ -78,7 +78,15 @@ class Parser {
   std::vector<RawParam> params(const YAML::Node& map) {
     std::vector<RawParam> out;
     if (!is_map(map, "'params'")) return out;
-    for (auto it = map.begin(); it != map.end(); ++it) out.push_back(param(it->first.as<std::string>(), it->second));
+    for (auto it = map.begin(); it != map.end(); ++it) {
+      const auto name = it->first.as<std::string>();
+      if (!it->second.IsScalar() && !it->second.IsSequence() && !it->second.IsMap()) {
+        error(it->first, "param '" + name + "' has no value", "give it a value, or remove it to use the default");
+        continue;
+      }
+      out.push_back(param(name, it->second));
+      out.back().name_loc = loc(it->first);
+    }
     return out;
   }
 
@@ -141,7 +149,8 @@ class Parser {
         }
         if (auto in = v["in"]; in && is_map(in, "'in'"))
           for (auto pit = in.begin(); pit != in.end(); ++pit)
-            d.in.push_back({pit->first.as<std::string>(), scalar(pit->second, "an input source"), loc(pit->second)});
+            d.in.push_back({pit->first.as<std::string>(), scalar(pit->second, "an input source"), loc(pit->second),
+                            loc(pit->first)});
         if (v["params"]) d.params = params(v["params"]);
         doc.nodes.push_back(std::move(d));
       }
@@ -203,6 +212,7 @@ GraphDoc parse_graph_file(const std::filesystem::path& file, std::vector<Diagnos
   Parser parser(file, diags);
   GraphDoc empty;
   empty.file = file;
+  empty.unreadable = true;
   YAML::Node root;
   if (!std::filesystem::exists(file)) {
     diags.push_back({{file.string(), 0, 0}, "graph file '" + file.string() + "' does not exist", "check the path"});

@@ -50,6 +50,7 @@ std::optional<double> parse_float(const std::string& text) {
   if (t == "-.inf" || t == "-inf") return -HUGE_VAL;
   double v;
   auto first = t.data() + (t[0] == '+' ? 1 : 0);
+  if (first != t.data() && t.size() > 1 && (t[1] == '-' || t[1] == '+')) return std::nullopt;  // "+-1"
   auto res = std::from_chars(first, t.data() + t.size(), v);
   if (res.ec != std::errc() || res.ptr != t.data() + t.size()) return std::nullopt;
   return v;
@@ -59,6 +60,7 @@ std::optional<std::int64_t> parse_int(const std::string& text) {
   std::string t = trim(text);
   std::int64_t v;
   auto first = t.data() + (!t.empty() && t[0] == '+' ? 1 : 0);
+  if (first != t.data() && t.size() > 1 && (t[1] == '-' || t[1] == '+')) return std::nullopt;  // "+-1"
   auto res = std::from_chars(first, t.data() + t.size(), v);
   if (!t.empty() && res.ec == std::errc() && res.ptr == t.data() + t.size()) return v;
   // "3.0" or "1e3" are accepted when they are whole numbers

@@ -172,8 +172,12 @@ class Executor {
       report.total_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
       return report;
     }
+    // Roots are found before any starts: a running root lowers its successors' counts to 0 and starts
+    // them itself, so scanning the counts while roots run would start those nodes a second time.
+    std::vector<int> roots;
     for (std::size_t i = 0; i < pipe_.nodes.size(); ++i)
-      if (pending_[i] == 0) group_.run([this, i] { process(static_cast<int>(i)); });
+      if (pending_[i] == 0) roots.push_back(static_cast<int>(i));
+    for (int i : roots) group_.run([this, i] { process(i); });
     group_.wait();
     write_outputs(report);
     report.nodes = records_;
@@ -247,14 +251,22 @@ class Executor {
     try {
       return slot.get();
     } catch (const CorruptEntry& e) {
-      // A damaged entry upstream: recompute that node now (its own inputs load the same way).
+      // A damaged entry upstream: recompute that node now (its own inputs load the same way), once, even
+      // when several consumers find the damage at the same time. Recursive: the producer's own inputs
+      // may need recovering too, on this thread.
       const int producer = s.index;
       {
-        std::lock_guard lock(notes_mutex_);
-        records_[producer].note = std::string(e.what()) + "; recomputed";
+        std::lock_guard lock(recover_mutex_);
+        if (!recovered_.count(producer)) {
+          {
+            std::lock_guard notes(notes_mutex_);
+            records_[producer].note = std::string(e.what()) + "; recomputed";
+          }
+          if (opt_.progress) opt_.progress->log(pipe_.nodes[producer].id, e.what());
+          compute(producer, resolve_params(producer));
+          recovered_.insert(producer);
+        }
       }
-      if (opt_.progress) opt_.progress->log(pipe_.nodes[producer].id, e.what());
-      compute(producer, resolve_params(producer));
       return slot.get();
     }
   }
@@ -405,6 +417,8 @@ class Executor {
   std::vector<std::atomic<int>> pending_;
   std::atomic<bool> stop_{false};
   std::mutex notes_mutex_;
+  std::recursive_mutex recover_mutex_;
+  std::set<int> recovered_;  ///< instances recomputed after a corrupt entry (guarded by recover_mutex_)
   tbb::task_group group_;
   int threads_ = 1;
 };

@@ -5,8 +5,8 @@ doc: >
   are before any registration, and summarises each image. It grows into the full synthetic
   mesh-morphing routine as the registration and mesh nodes land.
 inputs:
-  fixed:  {type: image, default: inputs/fixed.mfv, doc: "undeformed phantom (the atlas)"}
-  moving: {type: image, default: inputs/moving.mfv, doc: "deformed phantom (the patient)"}
+  fixed:  {type: image, default: inputs/fixed.nii.gz, doc: "undeformed phantom (the atlas)"}
+  moving: {type: image, default: inputs/moving.nii.gz, doc: "deformed phantom (the patient)"}
 nodes:
   smooth_fixed:  {type: image.smooth, in: {image: fixed}, params: {sigma_mm: 2.0}}
   smooth_moving: {type: image.smooth, in: {image: moving}, params: {sigma_mm: 2.0}}
@@ -15,5 +15,5 @@ nodes:
   fixed_stats:   {type: image.stats, in: {image: fixed}}
   moving_stats:  {type: image.stats, in: {image: moving}}
 outputs:
-  difference: {from: difference.result, path: outputs/difference.mfv}
+  difference: {from: difference.result, path: outputs/difference.nii.gz}
   misfit:     {from: misfit.stats}

@@ -1,6 +1,6 @@
 # Domain types and nodes. Each domain folder is globbed, so adding a node is adding one file pair.
 # VTK stays private: only the io/ sources include its headers.
-find_package(VTK REQUIRED COMPONENTS IOImage IOXML IOLegacy CommonDataModel CommonCore)
+find_package(VTK REQUIRED COMPONENTS IOImage IOXML IOLegacy CommonDataModel CommonCore metaio expat)
 find_package(ZLIB REQUIRED)
 file(GLOB MF_NODE_SOURCES CONFIGURE_DEPENDS
      ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp

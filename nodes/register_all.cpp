@@ -2,6 +2,7 @@
 
 #include "framework/registry.h"
 #include "nodes/image/register_image.h"
+#include "nodes/io/register_io.h"
 #include "nodes/types/register_types.h"
 
 namespace mf {
@@ -9,6 +10,7 @@ namespace mf {
 void register_builtin(Registry& registry) {
   register_types(registry);
   register_image_nodes(registry);
+  register_io_formats(registry);
 }
 
 }  // namespace mf

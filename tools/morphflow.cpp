@@ -14,6 +14,7 @@
 #include "framework/report.h"
 #include "framework/run.h"
 #include "nodes/demo/demo.h"
+#include "nodes/io/convert.h"
 #include "nodes/register_all.h"
 
 namespace fs = std::filesystem;
@@ -109,6 +110,8 @@ void add_overrides(CLI::App* app, Common& c) {
 int main(int argc, char** argv) {
   CLI::App app{"morphflow: patient-specific finite-element meshes from medical images, as YAML dataflow graphs"};
   app.require_subcommand(1);
+  // `morphflow run GRAPH --cache DIR`: options of the main command are accepted after the subcommand too.
+  app.fallthrough();
   Common c;
   app.add_option("--cache", c.cache_dir, "cache folder (default $MORPHFLOW_CACHE or ~/.cache/morphflow)");
   app.add_option("--plugin", c.plugins, "load a node plugin (.so); also $MORPHFLOW_PLUGIN_PATH")->allow_extra_args(false);
@@ -155,6 +158,17 @@ int main(int argc, char** argv) {
   demo->add_option("dir", demo_dir, "folder for inputs, outputs and report.json");
   demo->add_option("--threads", c.threads, "thread budget (default: all cores)");
 
+  std::string convert_in, convert_out;
+  double scale = 1.0;
+  auto* convert = app.add_subcommand("convert", "convert an image or mesh between formats (by extension)");
+  convert->add_option("in", convert_in, "input file")->required();
+  convert->add_option("out", convert_out, "output file; its extension picks the format")->required();
+  convert->add_option("--scale", scale, "multiply every length, e.g. 1000 for a mesh in metres -> mm");
+
+  std::string info_file;
+  auto* info = app.add_subcommand("info", "summarise an image or mesh file");
+  info->add_option("file", info_file, "image or mesh file")->required();
+
   CLI11_PARSE(app, argc, argv);
   try {
     mf::Registry reg;
@@ -166,6 +180,15 @@ int main(int argc, char** argv) {
       int rc = run_graph(reg, g, c);
       std::cout << "demo: inputs, outputs and report.json are in " << fs::absolute(demo_dir).string() << "\n";
       return rc;
+    }
+    if (*convert) {
+      mf::nodes::io::convert_file(reg, convert_in, convert_out, scale);
+      std::cout << "wrote " << convert_out << "\n";
+      return 0;
+    }
+    if (*info) {
+      std::cout << mf::nodes::io::describe_file(reg, info_file);
+      return 0;
     }
     if (*plan) {
       auto pipe = mf::load_pipeline(reg, graph, overrides_of(c));

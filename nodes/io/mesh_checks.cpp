@@ -1,0 +1,50 @@
+#include "nodes/io/mesh_checks.h"
+
+#include <algorithm>
+#include <iostream>
+
+#include "framework/error.h"
+#include "nodes/mesh/jacobian.h"
+
+namespace mf::nodes::io {
+
+std::vector<std::int64_t> inverted_elements(const Mesh& mesh) {
+  std::vector<std::int64_t> out;
+  auto quality = nodes::mesh::mesh_quality(mesh);
+  for (std::size_t c = 0; c < quality.size(); ++c)
+    if (nodes::mesh::is_solid(mesh.cell_types[c]) && quality[c].min_det <= 0) out.push_back(static_cast<std::int64_t>(c));
+  return out;
+}
+
+std::string inverted_warning(const Mesh& mesh, const std::filesystem::path& path) {
+  auto bad = inverted_elements(mesh);
+  if (bad.empty()) return {};
+  return "warning: '" + path.string() + "': " + std::to_string(bad.size()) + " of " +
+         std::to_string(mesh.cell_count()) +
+         " elements are inverted or degenerate (a corner Jacobian <= 0), the first is element " +
+         std::to_string(bad.front() + 1) + " (1-based, in file order)\n" +
+         "help: check the element node order the file was written with; morphflow keeps the elements as they are\n";
+}
+
+std::vector<std::int64_t> sorted_unique(std::vector<std::int64_t> ids) {
+  std::sort(ids.begin(), ids.end());
+  ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
+  return ids;
+}
+
+void finish_mesh(Mesh& mesh, const std::filesystem::path& path, double scale) {
+  if (scale != 1.0)
+    for (auto& p : mesh.points)
+      for (auto& x : p) x *= scale;
+  for (auto& [name, ids] : mesh.node_sets) ids = sorted_unique(std::move(ids));
+  for (auto& [name, ids] : mesh.element_sets) ids = sorted_unique(std::move(ids));
+  try {
+    mesh.validate();
+  } catch (const Error& e) {
+    throw Error("'" + path.string() + "': " + e.what(), e.help());
+  }
+  auto warning = inverted_warning(mesh, path);
+  if (!warning.empty()) std::cerr << warning << std::flush;
+}
+
+}  // namespace mf::nodes::io

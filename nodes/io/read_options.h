@@ -1,0 +1,17 @@
+// Reader options shared by every file format: "units" and "scale" turn the file's lengths into mm.
+#pragma once
+#include <filesystem>
+
+#include "framework/registry.h"
+
+namespace mf::nodes::io {
+
+/// The factor that turns the file's lengths into millimetres: the "units" option (m, cm, mm, um) or,
+/// without it, `file_units_to_mm` (what the file itself declares, e.g. NIfTI xyzt_units; 1 for mesh
+/// formats, which declare nothing), times the "scale" option (default 1). Any other key is an error.
+double length_scale(const ReadOptions& options, const std::filesystem::path& path, double file_units_to_mm = 1.0);
+
+/// The ReadOptions that make a reader multiply lengths by `scale` (empty when scale is 1).
+ReadOptions scale_options(double scale);
+
+}  // namespace mf::nodes::io
