@@ -69,6 +69,14 @@ std::pair<std::string, std::string> split_last_dot(const std::string& text) {
   return {text.substr(0, dot), text.substr(dot + 1)};
 }
 
+// Splits a --set/--sweep target "node.param" at the first dot (node ids have none), so that
+// "sub.inner.param" names param "inner.param" of subgraph node "sub".
+std::pair<std::string, std::string> split_first_dot(const std::string& text) {
+  auto dot = text.find('.');
+  if (dot == std::string::npos) return {text, ""};
+  return {text.substr(0, dot), text.substr(dot + 1)};
+}
+
 class Expander {
  public:
   Expander(const Registry& reg, Pipeline& pipe, std::vector<Diagnostic>& diags) : reg_(reg), pipe_(pipe), diags_(diags) {}
@@ -462,7 +470,7 @@ Pipeline load_pipeline(const Registry& registry, const fs::path& graph_file, con
 
   // --set node.param=value applies to the graph as written and so to every variant.
   for (const auto& [target, value] : overrides.set) {
-    auto [node, param] = split_last_dot(target);
+    auto [node, param] = split_first_dot(target);
     auto it = std::find_if(doc.nodes.begin(), doc.nodes.end(), [&](const NodeDecl& n) { return n.id == node; });
     if (param.empty() || it == doc.nodes.end()) {
       std::vector<std::string> ids;
@@ -480,7 +488,7 @@ Pipeline load_pipeline(const Registry& registry, const fs::path& graph_file, con
   std::vector<VariantDecl> variants{VariantDecl{"base", {}, {}}};
   variants.insert(variants.end(), doc.variants.begin(), doc.variants.end());
   for (const auto& [target, values] : overrides.sweeps) {
-    auto [node, param] = split_last_dot(target);
+    auto [node, param] = split_first_dot(target);
     std::string why;
     std::vector<std::string> items;
     {

@@ -1,0 +1,368 @@
+// tools/morphflow.cpp, driven as a child process: exit codes, reports, two processes on one cache,
+// plan/dot/nodes/cache subcommands, sweeps and plugins.
+#include <nlohmann/json.hpp>
+
+#include "test_support.h"
+
+namespace mf::test {
+
+using nlohmann::json;
+
+namespace {
+
+const char* kImageGraph =
+    "morphflow: 1\n"
+    "nodes:\n"
+    "  p: {type: image.phantom, params: {dims: [40, 36, 32], seed: 5}}\n"
+    "  q: {type: image.phantom, params: {dims: [40, 36, 32], seed: 5, deform_mm: 3}}\n"
+    "  sp: {type: image.smooth, in: {image: p.image}, params: {sigma_mm: 2}}\n"
+    "  sq: {type: image.smooth, in: {image: q.image}, params: {sigma_mm: 2}}\n"
+    "  d: {type: image.arith, in: {a: sp.smoothed, b: sq.smoothed}, params: {op: abs_diff}}\n"
+    "  st: {type: image.stats, in: {image: d.result}}\n"
+    "outputs:\n"
+    "  difference: {from: d.result, path: out/difference.mfv}\n";
+
+std::map<std::string, std::string> report_statuses(const fs::path& report) {
+  std::map<std::string, std::string> out;
+  const json j = json::parse(read_file(report));
+  for (const auto& n : j.at("nodes")) out[n.at("id").get<std::string>()] = n.at("status").get<std::string>();
+  return out;
+}
+
+std::string cache_arg(const TempDir& dir) { return (dir / "cache").string(); }
+
+}  // namespace
+
+TEST_CASE("run on a graph with validation errors exits 2, prints them all and runs nothing", "[cli]") {
+  TempDir dir;
+  auto g = write_yaml(dir, "g.yaml",
+                      "morphflow: 1\n"
+                      "nodes:\n"
+                      "  p: {type: image.phantom, params: {dims: [8, 8, 8]}}\n"
+                      "  s: {type: image.smoth, in: {image: p.image}}\n"
+                      "  t: {type: image.smooth, in: {image: p.image}, params: {sigma_mm: -3}}\n"
+                      "outputs:\n  img: {from: p.image, path: out/p.mfv}\n");
+  auto r = run_morphflow(dir, {"run", g.string(), "--cache", cache_arg(dir), "--report", (dir / "report.json").string()});
+  CHECK(r.exit_code == 2);
+  CHECK(r.err == "error: " + g.string() + ":4:13: unknown node type 'image.smoth'\n"
+                 "help: did you mean 'image.smooth'?\n"
+                 "error: " + g.string() + ":5:68: param 'sigma_mm' of node 't' (image.smooth) = -3 is below 0\n"
+                 "help: in mm: Gaussian standard deviation; 0 copies the input\n");
+  CHECK(r.out.empty());
+  CHECK(cache_entry_count(dir / "cache") == 0);
+  CHECK_FALSE(fs::exists(dir / "out"));
+  CHECK_FALSE(fs::exists(dir / "report.json"));
+}
+
+TEST_CASE("run writes outputs and a report, and a rerun is all cached", "[cli]") {
+  TempDir dir;
+  auto g = write_yaml(dir, "g.yaml", kImageGraph);
+  const auto report = (dir / "report.json").string();
+  auto first = run_morphflow(dir, {"run", g.string(), "--cache", cache_arg(dir), "--report", report, "--threads", "2"});
+  INFO(first.err);
+  REQUIRE(first.exit_code == 0);
+  CHECK(fs::exists(dir / "out/difference.mfv"));
+  for (const auto& [id, status] : report_statuses(report)) CHECK(status == "ran");
+  CHECK(first.out.find("\nst    image.stats    ran      ") != std::string::npos);
+
+  auto second = run_morphflow(dir, {"run", g.string(), "--cache", cache_arg(dir), "--report", report, "--quiet"});
+  INFO(second.err);
+  REQUIRE(second.exit_code == 0);
+  CHECK(second.out.empty());
+  const auto statuses = report_statuses(report);
+  CHECK(statuses.size() == 6);
+  for (const auto& [id, status] : statuses) CHECK(status == "cached");
+}
+
+TEST_CASE("the no-change rerun of a 20-node graph through the command line runs nothing", "[cli]") {
+  TempDir dir;
+  std::string yaml = "morphflow: 1\nnodes:\n  p: {type: image.phantom, params: {dims: [24, 24, 24]}}\n";
+  for (int i = 1; i <= 9; ++i)
+    yaml += "  s" + std::to_string(i) + ": {type: image.smooth, in: {image: p.image}, params: {sigma_mm: " + std::to_string(i) + "}}\n";
+  for (int i = 1; i <= 5; ++i)
+    yaml += "  d" + std::to_string(i) + ": {type: image.arith, in: {a: s" + std::to_string(i) + ".smoothed, b: s" +
+            std::to_string(i + 1) + ".smoothed}, params: {op: subtract}}\n";
+  for (int i = 1; i <= 5; ++i) yaml += "  st" + std::to_string(i) + ": {type: image.stats, in: {image: d" + std::to_string(i) + ".result}}\n";
+  auto g = write_yaml(dir, "g.yaml", yaml);
+  const auto report = (dir / "report.json").string();
+  REQUIRE(run_morphflow(dir, {"run", g.string(), "--cache", cache_arg(dir), "--quiet"}).exit_code == 0);
+  const auto t0 = Clock::now();
+  auto again = run_morphflow(dir, {"run", g.string(), "--cache", cache_arg(dir), "--quiet", "--report", report});
+  const double seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  WARN("no-change rerun of the 20-node graph (morphflow run, whole process): " << seconds * 1000 << " ms");
+  REQUIRE(again.exit_code == 0);
+  const auto statuses = report_statuses(report);
+  CHECK(statuses.size() == 20);
+  for (const auto& [id, status] : statuses) CHECK(status == "cached");
+}
+
+TEST_CASE("a failing node makes run exit 1 with the error and its help", "[cli]") {
+  TempDir dir;
+  auto g = write_yaml(dir, "g.yaml",
+                      "morphflow: 1\n"
+                      "nodes:\n"
+                      "  p: {type: image.phantom, params: {dims: [8, 8, 8]}}\n"
+                      "  zero: {type: image.arith, in: {a: p.image}, params: {op: multiply, constant: 0}}\n"
+                      "  st: {type: image.stats, in: {image: p.image, mask: zero.result}}\n");
+  auto r = run_morphflow(dir, {"run", g.string(), "--cache", cache_arg(dir), "--quiet"});
+  CHECK(r.exit_code == 1);
+  CHECK(r.err.find("error: node 'st' (image.stats) failed: the mask selects no voxel\n"
+                   "help: a mask voxel counts when its value is above 0.5\n") != std::string::npos);
+}
+
+TEST_CASE("two processes running one graph on one cache both succeed with identical outputs", "[cli]") {
+  TempDir dir;
+  auto g = write_yaml(dir, "g.yaml", kImageGraph);
+  std::vector<pid_t> pids;
+  for (const char* name : {"one", "two"})
+    pids.push_back(spawn({MF_MORPHFLOW_EXE, "run", g.string(), "--cache", cache_arg(dir), "--quiet", "--threads", "1",
+                          "--output", "difference=" + (dir / name / "difference.mfv").string(), "--report",
+                          (dir / name / "report.json").string()},
+                         dir / (std::string(name) + ".stdout"), dir / (std::string(name) + ".stderr")));
+  std::vector<int> codes;
+  for (pid_t pid : pids) codes.push_back(wait_exit(pid));
+  INFO(read_file(dir / "one.stderr") << read_file(dir / "two.stderr"));
+  CHECK(codes == std::vector<int>{0, 0});
+  const auto one = read_file(dir / "one/difference.mfv");
+  CHECK_FALSE(one.empty());
+  CHECK(one == read_file(dir / "two/difference.mfv"));
+  CHECK(report_statuses(dir / "one/report.json").size() == 6);
+  Cache cache(dir / "cache");
+  CHECK(cache.verify(test_registry()).empty());
+  CHECK(cache_entry_count(dir / "cache") == 6);
+  CHECK(temp_files_under(dir.path()).empty());
+  // Whatever each process computed or found, a third run finds everything.
+  auto third = run_morphflow(dir, {"run", g.string(), "--cache", cache_arg(dir), "--quiet", "--report", (dir / "r3.json").string()});
+  REQUIRE(third.exit_code == 0);
+  for (const auto& [id, status] : report_statuses(dir / "r3.json")) CHECK(status == "cached");
+}
+
+TEST_CASE("global options are accepted before or after the subcommand", "[cli]") {
+  TempDir dir;
+  auto g = write_yaml(dir, "g.yaml", "morphflow: 1\nnodes:\n  p: {type: image.phantom, params: {dims: [4, 4, 4]}}\n");
+  CHECK(run_morphflow(dir, {"--cache", cache_arg(dir), "run", g.string(), "--quiet"}).exit_code == 0);
+  auto after = run_morphflow(dir, {"run", g.string(), "--cache", cache_arg(dir), "--quiet", "--report", (dir / "r.json").string()});
+  INFO(after.err);
+  CHECK(after.exit_code == 0);
+  CHECK(report_statuses(dir / "r.json") == std::map<std::string, std::string>{{"p", "cached"}});
+}
+
+TEST_CASE("the MORPHFLOW_CACHE variable chooses the cache", "[cli]") {
+  TempDir dir;
+  auto g = write_yaml(dir, "g.yaml", "morphflow: 1\nnodes:\n  p: {type: image.phantom, params: {dims: [4, 4, 4]}}\n");
+  auto r = run_morphflow(dir, {"run", g.string(), "--quiet"}, {"MORPHFLOW_CACHE=" + (dir / "envcache").string()});
+  REQUIRE(r.exit_code == 0);
+  CHECK(cache_entry_count(dir / "envcache") == 1);
+}
+
+TEST_CASE("plan reports the changed param and runs nothing", "[cli]") {
+  TempDir dir;
+  auto g = write_yaml(dir, "g.yaml", kImageGraph);
+  REQUIRE(run_morphflow(dir, {"run", g.string(), "--cache", cache_arg(dir), "--quiet"}).exit_code == 0);
+  const int entries = cache_entry_count(dir / "cache");
+  auto plan = run_morphflow(dir, {"plan", g.string(), "--cache", cache_arg(dir), "--set", "sq.sigma_mm=3", "--set",
+                                  "sp.sigma_mm=2.0"});
+  INFO(plan.err);
+  REQUIRE(plan.exit_code == 0);
+  CHECK(plan.out == "cached p (image.phantom)\n"
+                    "cached q (image.phantom)\n"
+                    "cached sp (image.smooth)\n"
+                    "run    sq (image.smooth): param 'sigma_mm' changed: 2 -> 3\n"
+                    "maybe  d (image.arith): waits for sq (skipped if its new output equals the cached one)\n"
+                    "maybe  st (image.stats): waits for d (skipped if its new output equals the cached one)\n");
+  CHECK(cache_entry_count(dir / "cache") == entries);
+}
+
+TEST_CASE("several --set options all apply", "[cli]") {
+  TempDir dir;
+  auto g = write_yaml(dir, "g.yaml", kImageGraph);
+  REQUIRE(run_morphflow(dir, {"run", g.string(), "--cache", cache_arg(dir), "--quiet"}).exit_code == 0);
+  auto plan = run_morphflow(dir, {"plan", g.string(), "--cache", cache_arg(dir), "--set", "sq.sigma_mm=3", "--set",
+                                  "sp.sigma_mm=4"});
+  REQUIRE(plan.exit_code == 0);
+  CHECK(plan.out.find("run    sp (image.smooth): param 'sigma_mm' changed: 2 -> 4\n") != std::string::npos);
+  CHECK(plan.out.find("run    sq (image.smooth): param 'sigma_mm' changed: 2 -> 3\n") != std::string::npos);
+}
+
+TEST_CASE("dot colours the nodes by the statuses of a report", "[cli]") {
+  TempDir dir;
+  auto g = write_yaml(dir, "g.yaml", kImageGraph);
+  const auto report = (dir / "report.json").string();
+  REQUIRE(run_morphflow(dir, {"run", g.string(), "--cache", cache_arg(dir), "--quiet", "--report", report}).exit_code == 0);
+  auto dot = run_morphflow(dir, {"dot", g.string(), "--report", report});
+  REQUIRE(dot.exit_code == 0);
+  CHECK(dot.out.find("[label=\"st\\nimage.stats\", fillcolor=palegreen];") != std::string::npos);
+  CHECK(dot.out.find("fillcolor=white];") == std::string::npos);
+  auto plain = run_morphflow(dir, {"dot", g.string()});
+  CHECK(plain.out.find("[label=\"st\\nimage.stats\", fillcolor=white];") != std::string::npos);
+}
+
+TEST_CASE("a sweep on the command line writes a comparison table with one row per variant", "[cli]") {
+  TempDir dir;
+  auto g = write_yaml(dir, "g.yaml",
+                      "morphflow: 1\n"
+                      "nodes:\n"
+                      "  p: {type: image.phantom, params: {dims: [10, 10, 10]}}\n"
+                      "  s: {type: image.smooth, in: {image: p.image}}\n"
+                      "  st: {type: image.stats, in: {image: s.smoothed}}\n");
+  const auto report = (dir / "report.json").string();
+  auto r = run_morphflow(dir, {"run", g.string(), "--cache", cache_arg(dir), "--quiet", "--report", report, "--sweep",
+                               "s.sigma_mm=0,1,2"});
+  INFO(r.err);
+  REQUIRE(r.exit_code == 0);
+  const auto csv = read_file(dir / "report.comparison.csv");
+  std::istringstream in(csv);
+  std::vector<std::string> lines;
+  for (std::string l; std::getline(in, l);) lines.push_back(l);
+  REQUIRE(lines.size() == 4);
+  CHECK(lines[0] == "variant,st.stats.mean,st.stats.sd,st.stats.min,st.stats.max,st.stats.voxels");
+  CHECK(lines[1].rfind("s.sigma_mm=0,", 0) == 0);
+  CHECK(lines[2].rfind("s.sigma_mm=1,", 0) == 0);
+  CHECK(lines[3].rfind("s.sigma_mm=2,", 0) == 0);
+  const auto md = read_file(dir / "report.comparison.md");
+  CHECK(std::count(md.begin(), md.end(), '\n') == 5);
+  // p is shared by all three variants: it appears once in the report.
+  int phantoms = 0;
+  const json j = json::parse(read_file(report));
+  for (const auto& n : j.at("nodes")) phantoms += n.at("id") == "p";
+  CHECK(phantoms == 1);
+}
+
+TEST_CASE("nodes lists, describes and exports the registry", "[cli]") {
+  TempDir dir;
+  auto list = run_morphflow(dir, {"nodes"});
+  REQUIRE(list.exit_code == 0);
+  CHECK(list.out.find("image.smooth  ") != std::string::npos);
+  auto one = run_morphflow(dir, {"nodes", "image.smooth"});
+  REQUIRE(one.exit_code == 0);
+  CHECK(one.out.rfind("image.smooth (version 1)\n", 0) == 0);
+  auto typo = run_morphflow(dir, {"nodes", "image.smoth"});
+  CHECK(typo.exit_code == 1);
+  CHECK(typo.err == "error: unknown node type 'image.smoth'\nhelp: did you mean 'image.smooth'?\n");
+  auto js = run_morphflow(dir, {"nodes", "--json"});
+  REQUIRE(js.exit_code == 0);
+  CHECK(json::parse(js.out).at("nodes").contains("image.phantom"));
+}
+
+TEST_CASE("cache subcommands list, measure, verify, collect and clear", "[cli]") {
+  TempDir dir;
+  auto g = write_yaml(dir, "g.yaml", kImageGraph);
+  REQUIRE(run_morphflow(dir, {"run", g.string(), "--cache", cache_arg(dir), "--quiet"}).exit_code == 0);
+  auto ls = run_morphflow(dir, {"cache", "ls", "--cache", cache_arg(dir)});
+  REQUIRE(ls.exit_code == 0);
+  CHECK(std::count(ls.out.begin(), ls.out.end(), '\n') == 6);
+  CHECK(ls.out.find("image.phantom v1  image:image  displacement:field") != std::string::npos);
+  auto du = run_morphflow(dir, {"cache", "du", "--cache", cache_arg(dir)});
+  CHECK(du.out.rfind("6 entries, ", 0) == 0);
+  auto verify = run_morphflow(dir, {"cache", "verify", "--cache", cache_arg(dir)});
+  CHECK(verify.exit_code == 0);
+  CHECK(verify.out == "all entries intact\n");
+
+  // Damage one entry: verify reports it, removes it and exits 1.
+  auto entries = Cache(dir / "cache").list();
+  REQUIRE(entries.size() == 6);
+  const auto victim = Cache(dir / "cache").entry_path(entries[0].key);
+  {
+    std::fstream f(victim, std::ios::in | std::ios::out | std::ios::binary);
+    f.seekp(static_cast<std::streamoff>(fs::file_size(victim) - 1));
+    f.put('\x7f');
+  }
+  auto damaged = run_morphflow(dir, {"cache", "verify", "--cache", cache_arg(dir)});
+  CHECK(damaged.exit_code == 1);
+  CHECK(damaged.out.find("removed ") == 0);
+  CHECK(damaged.out.find("1 damaged entries removed\n") != std::string::npos);
+  CHECK_FALSE(fs::exists(victim));
+
+  auto gc = run_morphflow(dir, {"cache", "gc", "--max-size", "0", "--cache", cache_arg(dir)});
+  CHECK(gc.exit_code == 0);
+  CHECK(gc.out.rfind("freed ", 0) == 0);
+  CHECK(cache_entry_count(dir / "cache") == 0);
+  auto bad_size = run_morphflow(dir, {"cache", "gc", "--max-size", "lots", "--cache", cache_arg(dir)});
+  CHECK(bad_size.exit_code == 1);
+  CHECK(bad_size.err == "error: --max-size lots is not a size\nhelp: write e.g. 500M, 2G or a number of bytes\n");
+
+  REQUIRE(run_morphflow(dir, {"run", g.string(), "--cache", cache_arg(dir), "--quiet"}).exit_code == 0);
+  auto clear = run_morphflow(dir, {"cache", "clear", "--cache", cache_arg(dir)});
+  CHECK(clear.exit_code == 0);
+  CHECK(cache_entry_count(dir / "cache") == 0);
+}
+
+TEST_CASE("the demo runs twice on one folder and the second time everything is cached", "[cli]") {
+  TempDir dir;
+  const auto demo = (dir / "demo").string();
+  auto first = run_morphflow(dir, {"demo", demo, "--cache", cache_arg(dir), "--threads", "2"});
+  INFO(first.err);
+  REQUIRE(first.exit_code == 0);
+  for (const auto& [id, status] : report_statuses(dir / "demo/report.json")) CHECK(status == "ran");
+  auto second = run_morphflow(dir, {"demo", demo, "--cache", cache_arg(dir)});
+  REQUIRE(second.exit_code == 0);
+  const auto statuses = report_statuses(dir / "demo/report.json");
+  CHECK_FALSE(statuses.empty());
+  for (const auto& [id, status] : statuses) CHECK(status == "cached");
+}
+
+TEST_CASE("plugins load from --plugin and a wrong ABI is refused by the command line", "[cli]") {
+  TempDir dir;
+  auto g = write_yaml(dir, "g.yaml",
+                      "morphflow: 1\n"
+                      "nodes:\n"
+                      "  p: {type: image.phantom, params: {dims: [8, 8, 8]}}\n"
+                      "  m: {type: example.threshold, in: {image: p.image}, params: {level: 20}}\n");
+  auto without = run_morphflow(dir, {"run", g.string(), "--cache", cache_arg(dir), "--quiet"});
+  CHECK(without.exit_code == 2);
+  auto with = run_morphflow(dir, {"--plugin", MF_EXAMPLE_PLUGIN, "run", g.string(), "--cache", cache_arg(dir), "--quiet"});
+  INFO(with.err);
+  CHECK(with.exit_code == 0);
+  auto env = run_morphflow(dir, {"nodes", "example.threshold"}, {std::string("MORPHFLOW_PLUGIN_PATH=") + MF_EXAMPLE_PLUGIN});
+  CHECK(env.exit_code == 0);
+  CHECK(env.out.rfind("example.threshold (version 1)\n", 0) == 0);
+  auto wrong = run_morphflow(dir, {"--plugin", MF_WRONG_ABI_PLUGIN, "nodes"});
+  CHECK(wrong.exit_code == 1);
+  CHECK(wrong.err == std::string("error: plugin ") + MF_WRONG_ABI_PLUGIN + " was built for plugin ABI 101, this morphflow has ABI 1\n"
+                     "help: rebuild the plugin against this version of morphflow\n");
+}
+
+TEST_CASE("run on a missing graph file exits 2", "[cli]") {
+  TempDir dir;
+  const auto g = dir / "none.yaml";
+  auto r = run_morphflow(dir, {"run", g.string(), "--cache", cache_arg(dir)});
+  CHECK(r.exit_code == 2);
+  CHECK(r.err == "error: " + g.string() + ": graph file '" + g.string() + "' does not exist\nhelp: check the path\n");
+}
+
+TEST_CASE("Ctrl-C cancels a run cleanly with exit code 130", "[cli]") {
+  TempDir dir;
+  // A phantom large enough to be still running when the signal arrives; it checks for cancellation
+  // when its loop ends, and nothing downstream may start.
+  auto g = write_yaml(dir, "g.yaml",
+                      "morphflow: 1\n"
+                      "nodes:\n"
+                      "  small: {type: image.phantom, params: {dims: [4, 4, 4]}}\n"
+                      "  big: {type: image.phantom, params: {dims: [128, 128, 128], deform_mm: 2}}\n"
+                      "  s: {type: image.smooth, in: {image: big.image}}\n"
+                      "outputs:\n"
+                      "  small: {from: small.image, path: out/small.mfv}\n"
+                      "  big: {from: big.image, path: out/big.mfv}\n"
+                      "  s: {from: s.smoothed, path: out/s.mfv}\n");
+  pid_t pid = spawn({MF_MORPHFLOW_EXE, "run", g.string(), "--cache", cache_arg(dir), "--threads", "1", "--report",
+                     (dir / "report.json").string()},
+                    dir / "run.stdout", dir / "run.stderr");
+  const auto give_up = Clock::now() + std::chrono::seconds(60);
+  while (read_file(dir / "run.stderr").find("start   big") == std::string::npos && Clock::now() < give_up)
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  ::kill(pid, SIGINT);
+  const int code = wait_exit(pid);
+  const auto err = read_file(dir / "run.stderr");
+  INFO(err);
+  CHECK(code == 130);
+  CHECK(err.find("cancelled: finished nodes are cached; run again to continue\n") != std::string::npos);
+  const auto statuses = report_statuses(dir / "report.json");
+  CHECK(statuses.at("big") == "skipped");
+  CHECK(statuses.at("s") == "skipped");
+  CHECK_FALSE(fs::exists(dir / "out/big.mfv"));
+  CHECK_FALSE(fs::exists(dir / "out/s.mfv"));
+  CHECK(temp_files_under(dir.path()).empty());
+  CHECK(Cache(dir / "cache").verify(test_registry()).empty());
+}
+
+}  // namespace mf::test
