@@ -1,6 +1,7 @@
 #include "framework/cache.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
@@ -256,13 +257,24 @@ std::vector<std::string> Cache::verify(const Registry& registry) const {
 }
 
 std::uint64_t Cache::gc(std::uint64_t max_bytes) const {
+  std::uint64_t freed = 0;
+  // Temporaries of writers that died mid-write (kill -9, power loss): nobody renames them any more.
+  std::error_code ec;
+  const auto stale = fs::file_time_type::clock::now() - std::chrono::hours(1);
+  for (auto it = fs::recursive_directory_iterator(root_, ec); it != fs::recursive_directory_iterator(); it.increment(ec)) {
+    if (ec) break;
+    const auto name = it->path().filename().string();
+    if (it->is_regular_file() && name[0] == '.' && name.find(".tmp") != std::string::npos && it->last_write_time() < stale) {
+      auto size = it->file_size();
+      if (fs::remove(it->path(), ec)) freed += size;
+    }
+  }
   auto entries = list();
   std::sort(entries.begin(), entries.end(), [](const CacheEntry& a, const CacheEntry& b) { return a.used > b.used; });
-  std::uint64_t total = 0, freed = 0;
+  std::uint64_t total = 0;
   for (const auto& e : entries) {
     total += e.file_size;
     if (total > max_bytes) {
-      std::error_code ec;
       if (fs::remove(entry_path(e.key), ec)) freed += e.file_size;
     }
   }

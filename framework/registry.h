@@ -35,6 +35,11 @@ struct FileWriter {
 
 class Registry {
  public:
+  Registry() = default;
+  // Readers added by add_native_format refer back to their registry, so it must not be copied.
+  Registry(const Registry&) = delete;
+  Registry& operator=(const Registry&) = delete;
+
   void add_type(TypeInfo info);
   void add(NodeType type);
   void add_reader(FileReader reader);

@@ -36,6 +36,16 @@ std::string csv_cell(const std::string& s) {
   return q + "\"";
 }
 
+// Escapes text for a double-quoted DOT label.
+std::string dot_escape(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    if (c == '"' || c == '\\') out += '\\';
+    out += c;
+  }
+  return out;
+}
+
 std::string range_text(const ParamSpec& p) {
   if (p.kind == ParamKind::Enum) {
     std::string s;
@@ -139,17 +149,17 @@ std::string pipeline_dot(const Pipeline& pipe, const std::map<std::string, std::
   std::ostringstream s;
   s << "digraph morphflow {\n  rankdir=LR;\n  node [shape=box, style=\"rounded,filled\", fillcolor=white, fontname=Helvetica];\n";
   for (std::size_t k = 0; k < pipe.inputs.size(); ++k)
-    s << "  in" << k << " [label=\"" << pipe.inputs[k].name << "\\n(" << pipe.inputs[k].type
+    s << "  in" << k << " [label=\"" << dot_escape(pipe.inputs[k].name) << "\\n(" << pipe.inputs[k].type
       << ")\", shape=ellipse, fillcolor=gray90];\n";
   for (std::size_t i = 0; i < pipe.nodes.size(); ++i) {
     const auto& n = pipe.nodes[i];
     std::string fill = "white";
     if (auto it = statuses.find(n.id); it != statuses.end())
       if (auto c = kColour.find(it->second); c != kColour.end()) fill = c->second;
-    s << "  n" << i << " [label=\"" << n.id << "\\n" << n.type->id;
+    s << "  n" << i << " [label=\"" << dot_escape(n.id) << "\\n" << n.type->id;
     if (pipe.variants.size() > 1 && n.variants.size() < pipe.variants.size()) {
       s << "\\n[";
-      for (std::size_t v = 0; v < n.variants.size(); ++v) s << (v ? ", " : "") << n.variants[v];
+      for (std::size_t v = 0; v < n.variants.size(); ++v) s << (v ? ", " : "") << dot_escape(n.variants[v]);
       s << "]";
     }
     s << "\", fillcolor=" << fill << "];\n";
@@ -230,7 +240,8 @@ std::string describe_node(const NodeType& t) {
   s << "params:\n";
   if (t.params.empty()) s << "  (none)\n";
   for (const auto& p : t.params) {
-    s << "  " << p.name << ": " << kind_name(p.kind) << " = " << param_text(p.default_value);
+    const std::string def = param_text(p.default_value);
+    s << "  " << p.name << ": " << kind_name(p.kind) << " = " << (def.empty() ? "\"\"" : def);
     if (!p.unit.empty()) s << " " << p.unit;
     s << ", range " << range_text(p) << " - " << p.doc << "\n";
   }

@@ -54,12 +54,13 @@ inline bool have_shared_data() { return fs::is_directory(shared_data() / "mesh")
 
 /// The registry with the value types and the file formats.
 inline const Registry& io_registry() {
-  static const Registry registry = [] {
-    Registry r;
-    register_types(r);
-    register_io_formats(r);
-    return r;
+  static Registry registry;  // built in place: the native readers refer to it
+  static const bool filled = [] {
+    register_types(registry);
+    register_io_formats(registry);
+    return true;
   }();
+  (void)filled;
   return registry;
 }
 
