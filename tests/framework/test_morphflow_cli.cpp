@@ -366,3 +366,39 @@ TEST_CASE("Ctrl-C cancels a run cleanly with exit code 130", "[cli]") {
 }
 
 }  // namespace mf::test
+
+namespace mf::test {
+
+TEST_CASE("convert changes the format by extension and info describes the result", "[cli]") {
+  TempDir dir;
+  auto g = write_yaml(dir, "g.yaml",
+                      "morphflow: 1\n"
+                      "nodes:\n  p: {type: image.phantom, params: {dims: [12, 10, 8], spacing_mm: 1.5}}\n"
+                      "outputs:\n  img: {from: p.image, path: p.nii.gz}\n");
+  REQUIRE(run_morphflow(dir, {"run", g.string(), "--cache", (dir / "cache").string(), "--quiet"}).exit_code == 0);
+  auto c = run_morphflow(dir, {"convert", (dir / "p.nii.gz").string(), (dir / "p.mha").string()});
+  CHECK(c.exit_code == 0);
+  auto i = run_morphflow(dir, {"info", (dir / "p.mha").string()});
+  CHECK(i.exit_code == 0);
+  CHECK(i.out.find("dims: 12 x 10 x 8") != std::string::npos);
+  CHECK(i.out.find("spacing: 1.5 x 1.5 x 1.5 mm") != std::string::npos);
+}
+
+TEST_CASE("info on a missing file and convert to a format that cannot hold the value fail with a fix", "[cli]") {
+  TempDir dir;
+  auto i = run_morphflow(dir, {"info", (dir / "absent.nii").string()});
+  CHECK(i.exit_code == 1);
+  CHECK(i.err.find("error: cannot open") != std::string::npos);
+  CHECK(i.err.find("help: ") != std::string::npos);
+  auto g = write_yaml(dir, "g.yaml",
+                      "morphflow: 1\n"
+                      "nodes:\n  p: {type: image.phantom, params: {dims: [6, 6, 6]}}\n"
+                      "outputs:\n  img: {from: p.image, path: p.nii}\n");
+  REQUIRE(run_morphflow(dir, {"run", g.string(), "--cache", (dir / "cache").string(), "--quiet"}).exit_code == 0);
+  auto c = run_morphflow(dir, {"convert", (dir / "p.nii").string(), (dir / "p.vtu").string()});
+  CHECK(c.exit_code == 1);
+  CHECK(c.err.find("help: ") != std::string::npos);
+  CHECK_FALSE(fs::exists(dir / "p.vtu"));
+}
+
+}  // namespace mf::test
