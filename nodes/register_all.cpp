@@ -1,6 +1,7 @@
 #include "nodes/register_all.h"
 
 #include "framework/registry.h"
+#include "nodes/denoise/register_denoise.h"
 #include "nodes/image/register_image.h"
 #include "nodes/io/register_io.h"
 #include "nodes/types/register_types.h"
@@ -11,6 +12,7 @@ void register_builtin(Registry& registry) {
   register_types(registry);
   register_image_nodes(registry);
   register_io_formats(registry);
+  register_denoise_nodes(registry);
 }
 
 }  // namespace mf

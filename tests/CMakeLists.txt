@@ -26,4 +26,5 @@ if(TARGET test_framework)
     MF_EXAMPLE_PLUGIN="$<TARGET_FILE:morphflow_example>"
     MF_WRONG_ABI_PLUGIN="$<TARGET_FILE:mf_wrong_abi_plugin>")
 endif()
+mf_test_dir(test_denoise denoise mf_nodes)
 mf_test_dir(test_io io mf_nodes)

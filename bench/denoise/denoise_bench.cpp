@@ -1,0 +1,236 @@
+// Denoising benchmark (issue 4, thesis chapter 3 protocol): colin27 + Rician noise sigma = 5..25, mid-axial
+// slice and volume; every denoiser's MSE, SSIM, QILV and run time, with the oracle AD as a reference.
+//
+//   bench_denoise [--input PATH] [--cases 2d,3d] [--sigmas 5,10,15,20,25] [--methods all|a,b,..]
+//                 [--csv FILE] [--oracle-subvolume 64] [--region subvolume|axial_slice|all]
+//                 [--subvolume 48] [--grid 5] [--thesis-objective]
+// The defaults of the automatic chain (aadm) are those of graphs/mr_denoise.yaml; --thesis-objective scores
+// the optimiser on AD + bias correction only (thesis eq. 3.17) instead of the whole chain with its median,
+// --region axial_slice optimises on the middle axial slice as the thesis did.
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <functional>
+#include <map>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "nodes/denoise/anisotropic_diffusion.h"
+#include "nodes/denoise/bias_correct.h"
+#include "nodes/denoise/fcm_classify.h"
+#include "nodes/denoise/gaussian.h"
+#include "nodes/denoise/lmmse.h"
+#include "nodes/denoise/nlm.h"
+#include "nodes/denoise/noise_estimate.h"
+#include "nodes/denoise/optimise_parameters.h"
+#include "nodes/denoise/perona_malik.h"
+#include "nodes/denoise/synthetic_model.h"
+#include "nodes/filter/median.h"
+#include "protocol.h"
+
+using namespace mf;
+using namespace mf::nodes;
+
+namespace {
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+struct Options {
+  std::string input = MF_SHARED_DATA "/mr/colin27_t1.nii.gz";
+  std::vector<std::string> cases{"2d", "3d"};
+  std::vector<double> sigmas{5, 10, 15, 20, 25};
+  std::vector<std::string> methods{"noisy", "aadm", "oracle", "gaussian", "adpm", "adbl", "lmmse", "nlm", "unlm"};
+  std::string csv;
+  int oracle_subvolume = 64;
+  // The automatic chain's settings, as in graphs/mr_denoise.yaml.
+  std::string region = "subvolume";
+  bool median_in_objective = true;
+  int subvolume = 48;
+  int grid = 5;
+};
+
+// AD -> bias correction -> median if sigma > 5: the post-optimisation half of the chain (thesis 3.3.5).
+Image diffuse_and_finish(const Image& noisy, double lambda0, double sigma0, double sigma, bool median = true) {
+  denoise::AnisotropicDiffusionParams ad;
+  ad.lambda0 = lambda0;
+  ad.sigma0_mm = sigma0;
+  auto img = std::make_shared<Image>(noisy);
+  auto d = denoise::anisotropic_diffusion_run({img}, ad, null_context()).denoised;
+  denoise::BiasCorrectParams bc;
+  bc.noise_sigma = sigma;
+  auto c = denoise::bias_correct_run({d}, bc, null_context()).corrected;
+  if (!median) return *c;
+  filter::MedianParams mp;
+  mp.threshold = 5;
+  mp.noise_sigma = sigma;
+  return *filter::median_run({c}, mp, null_context()).filtered;
+}
+
+struct Chain {
+  Image out;
+  double sigma = 0, lambda0 = 0, sigma0 = 0;
+  std::string stages;
+};
+
+// The automatic chain of graphs/mr_denoise.yaml, node by node.
+Chain aadm(const Image& noisy_in, const Options& o) {
+  Chain c;
+  char buf[256];
+  auto noisy = std::make_shared<Image>(noisy_in);
+  auto t = std::chrono::steady_clock::now();
+  denoise::FcmClassifyParams fp;  // classes: 5 spread over the intensity range, nu 0.7
+  const auto fcm = denoise::fcm_classify_run({noisy}, fp, null_context());
+  const double t_fcm = seconds_since(t);
+  t = std::chrono::steady_clock::now();
+  c.sigma = *denoise::noise_estimate_run({noisy, fcm.labels, nullptr}, {}, null_context()).noise->get("sigma");
+  denoise::SyntheticModelParams sp;
+  sp.sigma = c.sigma;
+  const auto model = denoise::synthetic_model_run({fcm.pseudo_truth}, sp, null_context()).noisy;
+  const double t_model = seconds_since(t);
+  t = std::chrono::steady_clock::now();
+  denoise::OptimiseParametersParams op;
+  op.noise_sigma = c.sigma;
+  op.region = o.region;
+  op.subvolume_vox = o.subvolume;
+  op.grid_points = o.grid;
+  op.median_threshold = o.median_in_objective ? 5 : 0;
+  const auto params = denoise::optimise_parameters_run({model, fcm.pseudo_truth}, op, null_context()).params;
+  const double t_opt = seconds_since(t);
+  c.lambda0 = *params->get("lambda0");
+  c.sigma0 = *params->get("sigma0");
+  t = std::chrono::steady_clock::now();
+  c.out = diffuse_and_finish(noisy_in, c.lambda0, c.sigma0, c.sigma);
+  const double t_ad = seconds_since(t);
+  std::snprintf(buf, sizeof buf, "fcm %.2fs (%d it), noise+model %.2fs, optimise %.2fs (%d evals), AD+bias+median %.2fs",
+                t_fcm, int(*fcm.centres->get("iterations")), t_model, t_opt, int(*params->get("evaluations")), t_ad);
+  c.stages = buf;
+  return c;
+}
+
+Options parse(int argc, char** argv) {
+  Options o;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto next = [&]() -> std::string {
+      if (i + 1 >= argc) throw std::runtime_error(a + " needs a value");
+      return argv[++i];
+    };
+    if (a == "--input") o.input = next();
+    else if (a == "--cases") o.cases = bench::split(next());
+    else if (a == "--sigmas") o.sigmas = bench::parse_list(next());
+    else if (a == "--methods") {
+      const std::string m = next();
+      if (m != "all") o.methods = bench::split(m);
+    } else if (a == "--csv") o.csv = next();
+    else if (a == "--oracle-subvolume") o.oracle_subvolume = std::stoi(next());
+    else if (a == "--region") o.region = next();
+    else if (a == "--thesis-objective") o.median_in_objective = false;
+    else if (a == "--grid") o.grid = std::stoi(next());
+    else if (a == "--subvolume") o.subvolume = std::stoi(next());
+    else throw std::runtime_error("unknown option " + a);
+  }
+  return o;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) try {
+  const Options o = parse(argc, argv);
+  std::FILE* csv = o.csv.empty() ? nullptr : std::fopen(o.csv.c_str(), "w");
+  if (csv) std::fprintf(csv, "case,sigma,method,mse,mse_masked,ssim,qilv,seconds,note\n");
+  const Image truth = bench::load_image(o.input);
+  std::printf("input %s: %s\n", o.input.c_str(), truth.summary().c_str());
+  for (const auto& cs : bench::make_cases(truth, o.cases)) {
+    for (double sigma : o.sigmas) {
+      const Image noisy = bench::noisy_image(cs.truth, sigma);
+      auto noisy_ptr = std::make_shared<Image>(noisy);
+      double sigma_est = 0, aadm_lambda0 = 0, aadm_sigma0 = 0;
+      auto report = [&](const std::string& method, const Image& out, double secs, const std::string& note) {
+        const auto m = bench::measure(out, cs.truth);
+        std::printf("%s sigma=%-4g %-9s mse %8.2f  mse_in %8.2f  ssim %.4f  qilv %.4f  %7.2fs  %s\n", cs.name.c_str(),
+                    sigma, method.c_str(), m.mse, m.mse_masked, m.ssim, m.qilv, secs, note.c_str());
+        std::fflush(stdout);
+        if (csv) {
+          std::fprintf(csv, "%s,%g,%s,%.4f,%.4f,%.5f,%.5f,%.3f,\"%s\"\n", cs.name.c_str(), sigma, method.c_str(), m.mse,
+                       m.mse_masked, m.ssim, m.qilv, secs, note.c_str());
+          std::fflush(csv);
+        }
+      };
+      std::map<std::string, std::function<void()>> run;
+      run["noisy"] = [&] { report("noisy", noisy, 0, ""); };
+      run["aadm"] = [&] {
+        const auto t = std::chrono::steady_clock::now();
+        const Chain c = aadm(noisy, o);
+        sigma_est = c.sigma;
+        aadm_lambda0 = c.lambda0;
+        aadm_sigma0 = c.sigma0;
+        char note[400];
+        std::snprintf(note, sizeof note, "sigma_est %.3f lambda0 %.3f sigma0 %.3f; %s", c.sigma, c.lambda0, c.sigma0,
+                      c.stages.c_str());
+        report("aadm", c.out, seconds_since(t), note);
+      };
+      run["aadm_nomedian"] = [&] {  // the same parameters as aadm, without the final median
+        if (!(aadm_lambda0 > 0)) throw std::runtime_error("aadm_nomedian needs aadm before it in --methods");
+        const auto t = std::chrono::steady_clock::now();
+        const Image out = diffuse_and_finish(noisy, aadm_lambda0, aadm_sigma0, sigma_est, false);
+        report("aadm_nomedian", out, seconds_since(t), "AD + bias correction only");
+      };
+      run["oracle"] = [&] {
+        const auto t = std::chrono::steady_clock::now();
+        denoise::OptimiseParametersParams op;
+        op.noise_sigma = sigma_est > 0 ? sigma_est : sigma;
+        op.region = cs.name == "3d" ? "subvolume" : "all";
+        op.subvolume_vox = o.oracle_subvolume;
+        op.median_threshold = o.median_in_objective ? 5 : 0;
+        const auto p = denoise::optimise_parameters_run({noisy_ptr, std::make_shared<Image>(cs.truth)}, op,
+                                                        null_context()).params;
+        const Image out = diffuse_and_finish(noisy, *p->get("lambda0"), *p->get("sigma0"), op.noise_sigma);
+        char note[160];
+        std::snprintf(note, sizeof note, "lambda0 %.3f sigma0 %.3f (optimised on %s)", *p->get("lambda0"),
+                      *p->get("sigma0"), op.region.c_str());
+        report("oracle", out, seconds_since(t), note);
+      };
+      auto simple = [&](const std::string& name, const std::function<std::shared_ptr<const Image>()>& f,
+                        const std::string& note) {
+        run[name] = [&, name, f, note] {
+          const auto t = std::chrono::steady_clock::now();
+          const auto out = f();
+          report(name, *out, seconds_since(t), note);
+        };
+      };
+      auto est = [&] { return sigma_est > 0 ? sigma_est : sigma; };
+      simple("gaussian", [&] { return denoise::gaussian_run({noisy_ptr}, {}, null_context()).denoised; }, "sigma 1 mm");
+      simple("adpm", [&] { return denoise::perona_malik_run({noisy_ptr}, {}, null_context()).denoised; }, "90% gradient");
+      simple("adbl", [&] {
+        denoise::PeronaMalikParams p;
+        p.rule = "adbl";
+        p.noise_sigma = est();
+        return denoise::perona_malik_run({noisy_ptr}, p, null_context()).denoised;
+      }, "lambda 2 sigma_est");
+      simple("lmmse", [&] { return denoise::lmmse_run({noisy_ptr}, {}, null_context()).denoised; }, "5^d, own sigma");
+      auto nlm = [&](bool unbiased) {
+        denoise::NlmParams p;
+        p.unbiased = unbiased;
+        p.noise_sigma = est();
+        if (cs.name == "3d") p.search_radius_vox = 3, p.patch_radius_vox = 1;
+        return denoise::nlm_run({noisy_ptr}, p, null_context()).denoised;
+      };
+      const std::string nlm_note = cs.name == "3d" ? "h 1.2 sigma_est, search 7^3, patch 3^3" : "h 1.2 sigma_est, search 11^2, patch 5^2";
+      simple("nlm", [&] { return nlm(false); }, nlm_note);
+      simple("unlm", [&] { return nlm(true); }, nlm_note);
+      for (const auto& m : o.methods) {
+        auto it = run.find(m);
+        if (it == run.end()) throw std::runtime_error("unknown method " + m);
+        it->second();
+      }
+    }
+  }
+  if (csv) std::fclose(csv);
+  return 0;
+} catch (const std::exception& e) {
+  std::fprintf(stderr, "error: %s\n", e.what());
+  return 1;
+}

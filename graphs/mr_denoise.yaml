@@ -1,0 +1,35 @@
+morphflow: 1
+doc: >
+  Automatic MR denoising (thesis chapter 3). FCM_S pre-classification gives a piecewise-constant pseudo
+  ground truth and the background; Nowak's estimator gives the Rician noise sd; Rician noise of that sd on
+  the pseudo ground truth makes a synthetic model on which (lambda0, sigma0) of the Catte-regularised
+  Weickert diffusion are optimised; the noisy image is then diffused with them, bias-corrected, and
+  median-filtered when sigma > 5. Nothing in it is tuned to one image (the FCM prototypes are spread over
+  the image's own intensity range), so it runs unchanged on any T1 volume or slice; images whose
+  background was zeroed (masked, skull-stripped) get their noise level from the tissue instead. Two
+  departures from the thesis, both measured in bench/RESULTS.md: the optimiser scores the whole chain
+  including the median (median_threshold: 5), and a volume is optimised on a centred 48^3 sub-volume
+  rather than one axial slice, because parameters tuned in 2D under-smooth in 3D (a 2D input is
+  optimised whole). The chosen sigma, lambda0 and sigma0 are in the report.
+inputs:
+  noisy: {type: image, doc: "T1-weighted magnitude MR image (2D slice or 3D volume) with Rician noise",
+          default: ../../shared/data/mr/colin27_t1.nii.gz}
+nodes:
+  fcm:      {type: denoise.fcm_classify, in: {image: noisy}, params: {classes: 5, nu: 0.7}}
+  sigma:    {type: denoise.noise_estimate, in: {image: noisy, labels: fcm.labels},
+             params: {zero_background: tissue}}
+  model:    {type: denoise.synthetic_model, in: {image: fcm.pseudo_truth},
+             params: {sigma: {from: sigma.noise, key: sigma}, seed: 1}}
+  opt:      {type: denoise.optimise_parameters, in: {noisy: model.noisy, truth: fcm.pseudo_truth},
+             params: {noise_sigma: {from: sigma.noise, key: sigma}, region: subvolume, subvolume_vox: 48, grid_points: 5,
+                      median_threshold: 5}}
+  ad:       {type: denoise.anisotropic_diffusion, in: {image: noisy},
+             params: {lambda0: {from: opt.params, key: lambda0}, sigma0_mm: {from: opt.params, key: sigma0}}}
+  unbias:   {type: denoise.bias_correct, in: {image: ad.denoised},
+             params: {noise_sigma: {from: sigma.noise, key: sigma}}}
+  median:   {type: filter.median, in: {image: unbias.corrected},
+             params: {threshold: 5, noise_sigma: {from: sigma.noise, key: sigma}}}
+outputs:
+  denoised: {from: median.filtered, path: out/denoised.nii.gz}
+  noise:    {from: sigma.noise}
+  params:   {from: opt.params}

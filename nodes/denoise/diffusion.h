@@ -1,0 +1,56 @@
+// The explicit anisotropic diffusion scheme shared by denoise.anisotropic_diffusion, denoise.perona_malik
+// and the parameter optimiser: div(g(|grad G_sigma * I|) grad I) with dynamic lambda and sigma (thesis 3.2).
+#pragma once
+#include "framework/context.h"
+#include "nodes/types/image.h"
+
+namespace mf::nodes::denoise {
+
+enum class Diffusivity {
+  weickert,               ///< 1 - exp(-C_m / (s/lambda)^(2m)) (Weickert 1998; thesis eq. 3.6)
+  perona_malik_exp,       ///< exp(-(s/lambda)^2) (thesis eq. 3.3)
+  perona_malik_rational,  ///< 1 / (1 + (s/lambda)^2) (thesis eq. 3.4)
+};
+
+/// Every knob of one diffusion run. Times are in mm^2 (the diffusion equation with gradients in 1/mm), so
+/// on a 1 mm grid one unit of time is one unit of the thesis's pixel time.
+struct DiffusionSchedule {
+  Diffusivity diffusivity = Diffusivity::weickert;
+  double lambda0 = 10.0;   ///< contrast parameter at t = 0, intensity/mm
+  double sigma0_mm = 1.0;  ///< Catte regularisation (Gaussian sd) at t = 0; 0 = none
+  double alpha = 10.0;     ///< lambda = lambda0 exp(-t/alpha) (thesis eq. 3.7); <= 0 keeps lambda constant
+  double beta = 10.0;      ///< sigma = max(0, sigma0 (1 - t/beta)) (eqs. 3.8-3.9); <= 0 keeps sigma constant
+  int m = 4;               ///< Weickert exponent
+  double dt = 0.0;         ///< time step, mm^2; 0 = the stable limit of the explicit scheme
+  double max_time = 30.0;  ///< stop at this diffusion time, mm^2 (3 alpha: lambda is down to 5%)
+  int max_iterations = 2000;
+  /// Convergence: stop once the mean |dI/dt| falls below tolerance * mean |I0|; 0 = run to max_time.
+  double tolerance = 1e-4;
+};
+
+struct DiffusionStats {
+  int iterations = 0;
+  double time = 0.0;  ///< diffusion time reached, mm^2
+  bool converged = false;
+};
+
+/// Runs the explicit scheme on a 2D (dims[2] == 1) or 3D image: face conductances are the mean of the two
+/// voxels' g, borders have no flux, and dt <= stable_time_step keeps the maximum principle (no overshoot).
+/// Parallel over rows; the result does not depend on the thread count.
+Image diffuse(const Image& in, const DiffusionSchedule& schedule, const Context& ctx, DiffusionStats* stats = nullptr);
+
+/// The scheme's Catte regularisation G_sigma * I: the kernel of nodes/image/gaussian.h (3-sd truncation,
+/// replicated border) computed with whole-row passes, which is several times faster on volumes.
+Image regularise(const Image& in, double sigma_mm);
+
+/// 1 / (2 sum_a 1/h_a^2) over the axes with more than one voxel: 1/4 in 2D and 1/6 in 3D at 1 mm.
+double stable_time_step(const Grid& grid);
+
+/// Weickert's C_m, the root of exp(C) = 1 + 2mC, which puts the flux maximum of s g(s) at s = lambda
+/// (C_2 = 2.33666, C_3 = 2.91830, C_4 = 3.31488).
+double weickert_constant(int m);
+
+/// g(s) for one gradient magnitude (reference form for tests and docs; the scheme uses a vectorised copy).
+double diffusivity(Diffusivity kind, double s, double lambda, int m);
+
+}  // namespace mf::nodes::denoise

@@ -1,0 +1,186 @@
+#include "nodes/denoise/noise_estimate.h"
+
+#include <cmath>
+#include <cstdio>
+#include <string>
+
+#include "nodes/denoise/local_stats.h"
+#include "nodes/image/gaussian.h"
+
+namespace mf::nodes::denoise {
+
+namespace {
+
+// Rayleigh (Rician with zero signal) has sd/mean = sqrt(4/pi - 1) = 0.523; tissue classes are far below.
+constexpr double kMinBackgroundCv = 0.3;
+constexpr double kMaxZeroFraction = 0.5;
+constexpr std::int64_t kMinBackgroundVoxels = 50;
+constexpr float kMajority = 0.8f;
+
+std::string fmt(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.4g", v);
+  return b;
+}
+
+// Mode of the values in (0, q99]: 1000 bins, then 200 finer bins over the modal bin +- 10.
+double histogram_mode(const std::vector<float>& values) {
+  double lo = 0, hi = quantile(values, 0.99);
+  if (!(hi > 0)) return 0.0;
+  for (int level = 0; level < 2; ++level) {
+    const int bins = level == 0 ? 1000 : 200;
+    const double width = (hi - lo) / bins;
+    std::vector<std::int64_t> h(static_cast<std::size_t>(bins), 0);
+    for (float v : values)
+      if (v > lo && v < hi) ++h[std::min(bins - 1, static_cast<int>((v - lo) / width))];
+    const auto best = static_cast<int>(std::max_element(h.begin(), h.end()) - h.begin());
+    if (level == 1) return lo + (best + 0.5) * width;
+    lo = std::max(0.0, lo + (best - 10) * width);
+    hi = lo + 21 * width;
+  }
+  return 0.0;
+}
+
+}  // namespace
+
+double tissue_noise_estimate(const Image& img) {
+  const auto& d = img.grid.dims;
+  std::vector<float> sq(img.data.size()), nonzero(img.data.size());
+  for (std::size_t v = 0; v < sq.size(); ++v) {
+    sq[v] = img.data[v] * img.data[v];
+    nonzero[v] = img.data[v] != 0.0f ? 1.0f : 0.0f;
+  }
+  const std::vector<float> s1 = box_sum(img.data, d, 1), s2 = box_sum(sq, d, 1), nz = box_sum(nonzero, d, 1);
+  const std::vector<float> count = box_count(d, 1);
+  std::vector<float> var;
+  var.reserve(img.data.size() / 2);
+  double full = 0;
+  for (int a = 0; a < 3; ++a) full = a == 0 ? (d[a] > 1 ? 3 : 1) : full * (d[a] > 1 ? 3 : 1);
+  for (std::size_t v = 0; v < sq.size(); ++v) {
+    if (count[v] != full || nz[v] != full) continue;  // inside the object, away from the border
+    const double n = count[v], mean = s1[v] / n;
+    var.push_back(static_cast<float>(std::max(0.0, (s2[v] - n * mean * mean) / (n - 1))));
+  }
+  if (var.size() < 100) return 0.0;
+  const double k = full - 1;
+  return std::sqrt(histogram_mode(var) * k / (k - 2));
+}
+
+NoiseEstimateOut noise_estimate_run(const NoiseEstimateIn& in, const NoiseEstimateParams& p, const Context& ctx) {
+  auto out = std::make_shared<Scalars>();
+  if (p.sigma > 0) {
+    out->set("sigma", p.sigma, "intensity").set("background_voxels", 0);
+    return {out};
+  }
+  const Image& img = *in.image;
+  const Image* sel = in.mask ? in.mask.get() : in.labels.get();
+  if (!sel)
+    throw Error("no background to estimate the noise from",
+                "connect labels (e.g. fcm.labels) or a background mask, or give the noise level with sigma");
+  if (!sel->grid.same_geometry(img.grid, 1e-4))
+    throw Error(std::string(in.mask ? "mask" : "labels") + " (" + sel->grid.describe() + ") is not on the image's grid (" +
+                    img.grid.describe() + ")",
+                "resample it onto the image grid");
+  const bool by_mask = static_cast<bool>(in.mask);
+  const float cls = static_cast<float>(p.background_class);
+  std::vector<float> majority;
+  if (!by_mask && p.background_radius_vox > 0) {
+    std::vector<float> is_bg(sel->data.size());
+    for (std::size_t v = 0; v < is_bg.size(); ++v) is_bg[v] = sel->data[v] == cls ? 1.0f : 0.0f;
+    majority = box_mean(is_bg, img.grid.dims, p.background_radius_vox);
+  }
+  enum { kN, kSum, kSum2, kZeros, kWidth };
+  const auto s = ordered_sums(static_cast<std::int64_t>(img.data.size()), 1 << 16, kWidth,
+                              [&](std::int64_t lo, std::int64_t hi, double* o) {
+                                for (std::int64_t v = lo; v < hi; ++v) {
+                                  const bool bg = by_mask             ? sel->data[v] > 0.5f
+                                                  : majority.empty() ? sel->data[v] == cls
+                                                                     : majority[v] >= kMajority;
+                                  if (!bg) continue;
+                                  const double x = img.data[v];
+                                  o[kN] += 1;
+                                  o[kSum] += x;
+                                  o[kSum2] += x * x;
+                                  o[kZeros] += x == 0.0 ? 1 : 0;
+                                }
+                              });
+  const std::string where = by_mask ? "the background mask" : "background class " + std::to_string(p.background_class);
+  auto count = static_cast<std::int64_t>(s[kN]);
+  if (count < kMinBackgroundVoxels)
+    throw Error(where + " has " + std::to_string(count) + " voxels, too few to estimate the noise",
+                "the image may have no background (air): pass a background mask or an explicit sigma");
+  const double mean = s[kSum] / count, mean2 = s[kSum2] / count;
+  const double zeros = s[kZeros] / count;
+  if (zeros > kMaxZeroFraction && p.zero_background == "tissue") {
+    const double sigma = tissue_noise_estimate(img);
+    if (!(sigma > 0))
+      throw Error(where + " is zero-filled and the object has too little texture to measure the noise",
+                  "give the noise level with sigma");
+    ctx.log("the background is zero-filled (" + fmt(100 * zeros) + "% zeros): noise sigma " + fmt(sigma) +
+            " from the mode of the local variance inside the object");
+    out->set("sigma", sigma, "intensity").set("background_voxels", 0).set("zero_filled", 1);
+    return {out};
+  }
+  if (zeros > kMaxZeroFraction)
+    throw Error(where + " is zero-filled (" + fmt(100 * zeros) + "% of its voxels are exactly 0), as in a masked or "
+                "skull-stripped image, so its noise cannot be measured there",
+                "give the noise level with sigma, a mask of background that was not zeroed, or zero_background: tissue");
+  const double cv = mean > 0 ? std::sqrt(std::max(0.0, mean2 - mean * mean)) / mean : 0.0;
+  if (cv < kMinBackgroundCv)
+    throw Error(where + " (mean " + fmt(mean) + ") does not look like noise on a zero signal: its sd/mean is " + fmt(cv) +
+                    ", Rayleigh background noise gives 0.52",
+                "the image may have no background (air): pass a background mask or an explicit sigma");
+  double sigma = std::sqrt(mean2 / 2);  // thesis eq. 3.12
+  ctx.log("noise sigma " + fmt(sigma) + " from " + std::to_string(count) + " voxels of " + where);
+  if (!by_mask && p.refine_iterations > 0) {
+    const auto& sp = img.grid.spacing;
+    const Image smooth = gaussian_blur(img, {2 * sp[0], 2 * sp[1], 2 * sp[2]});
+    for (int it = 0; it < p.refine_iterations; ++it) {
+      const float limit = static_cast<float>(p.refine_threshold * sigma);
+      const auto r = ordered_sums(static_cast<std::int64_t>(img.data.size()), 1 << 16, 2,
+                                  [&](std::int64_t lo, std::int64_t hi, double* o) {
+                                    for (std::int64_t v = lo; v < hi; ++v)
+                                      if (smooth.data[v] < limit) o[0] += 1, o[1] += double(img.data[v]) * img.data[v];
+                                  });
+      if (r[0] < kMinBackgroundVoxels) break;
+      sigma = std::sqrt(r[1] / r[0] / 2);
+      count = static_cast<std::int64_t>(r[0]);
+    }
+    ctx.log("refined noise sigma " + fmt(sigma) + " from " + std::to_string(count) +
+            " voxels where the smoothed image is below " + fmt(p.refine_threshold) + " sigma");
+  }
+  out->set("sigma", sigma, "intensity")
+      .set("background_voxels", static_cast<double>(count))
+      .set("background_mean", mean, "intensity")
+      .set("background_cv", cv)
+      .set("zero_filled", 0);
+  return {out};
+}
+
+NodeType noise_estimate_node() {
+  return NodeSpec<NoiseEstimateIn, NoiseEstimateOut, NoiseEstimateParams>("denoise.noise_estimate", 1)
+      .doc("Rician noise sd from the background, sigma = sqrt(E(I_b^2) / 2) (Nowak 1999; thesis eq. 3.12). The "
+           "background is a mask (> 0.5), or the voxels whose 5^d window is mostly the lowest FCM class, then "
+           "re-selected as the voxels whose smoothed value is below 1.6 sigma (refine_iterations), which keeps "
+           "the bright tail of the air's Rayleigh noise that the class boundary cuts off. Refuses, with a "
+           "fix, a background that is too small, zero-filled (masked images), or whose sd/mean is far from "
+           "Rayleigh noise (an image without air); sigma > 0 bypasses the estimate.")
+      .input("image", &NoiseEstimateIn::image, "noisy magnitude image")
+      .optional_input("labels", &NoiseEstimateIn::labels, "class labels, e.g. from denoise.fcm_classify")
+      .optional_input("mask", &NoiseEstimateIn::mask, "background mask (> 0.5); takes precedence over labels")
+      .output("noise", &NoiseEstimateOut::noise,
+              "sigma (intensity), background_voxels, background_mean, background_cv (or zero_filled = 1)")
+      .param("sigma", &NoiseEstimateParams::sigma, "intensity", at_least(0.0), "known noise sd; 0 = estimate")
+      .param("background_class", &NoiseEstimateParams::background_class, "", in_range(0, 31), "label of the background")
+      .param("background_radius_vox", &NoiseEstimateParams::background_radius_vox, "vox", in_range(0, 10),
+             "background = voxels whose window is >= 80% background class; 0 = the class itself")
+      .param("refine_iterations", &NoiseEstimateParams::refine_iterations, "", in_range(0, 100),
+             "re-estimates on the voxels whose 2-voxel-smoothed value is below refine_threshold * sigma; 0 = off")
+      .param("refine_threshold", &NoiseEstimateParams::refine_threshold, "", in_range(1.0, 10.0),
+             "in units of sigma; air averages 1.25 sigma")
+      .choice("zero_background", &NoiseEstimateParams::zero_background, {"error", "tissue"},
+              "zero-filled background: refuse, or estimate from the local variance inside the object")
+      .run(&noise_estimate_run);
+}
+
+}  // namespace mf::nodes::denoise

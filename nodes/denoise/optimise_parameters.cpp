@@ -1,0 +1,193 @@
+#include "nodes/denoise/optimise_parameters.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "nodes/denoise/diffusion.h"
+#include "nodes/denoise/local_stats.h"
+#include "nodes/denoise/nelder_mead.h"
+#include "nodes/denoise/rician.h"
+#include "nodes/filter/median.h"
+
+namespace mf::nodes::denoise {
+
+namespace {
+
+std::string fmt(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.4g", v);
+  return b;
+}
+
+Image crop(const Image& img, const std::array<std::int64_t, 3>& lo, const std::array<std::int64_t, 3>& size) {
+  Grid g = img.grid;
+  g.dims = size;
+  g.origin = img.grid.to_world({double(lo[0]), double(lo[1]), double(lo[2])});
+  Image out(g);
+  for (std::int64_t k = 0; k < size[2]; ++k)
+    for (std::int64_t j = 0; j < size[1]; ++j) {
+      const float* src = img.data.data() + img.grid.index(lo[0], lo[1] + j, lo[2] + k);
+      std::copy(src, src + size[0], out.data.data() + g.index(0, j, k));
+    }
+  return out;
+}
+
+double mse(const Image& a, const Image& b) {
+  const double s = ordered_sum(static_cast<std::int64_t>(a.data.size()), 1 << 16, [&](std::int64_t lo, std::int64_t hi) {
+    double acc = 0;
+    for (std::int64_t v = lo; v < hi; ++v) {
+      const double d = static_cast<double>(a.data[v]) - b.data[v];
+      acc += d * d;
+    }
+    return acc;
+  });
+  return s / static_cast<double>(std::max<std::size_t>(a.data.size(), 1));
+}
+
+}  // namespace
+
+Image optimisation_region(const Image& img, const std::string& region, int slice_index, int subvolume_vox) {
+  const auto& d = img.grid.dims;
+  if (region == "all" || d[2] == 1) return img;
+  if (region == "axial_slice") {
+    const std::int64_t k = slice_index < 0 ? d[2] / 2 : slice_index;
+    if (k >= d[2])
+      throw Error("slice_index " + std::to_string(slice_index) + " is outside the image's " + std::to_string(d[2]) + " slices",
+                  "use -1 for the middle slice or an index below " + std::to_string(d[2]));
+    return crop(img, {0, 0, k}, {d[0], d[1], 1});
+  }
+  std::array<std::int64_t, 3> lo{}, size{};
+  for (int a = 0; a < 3; ++a) {
+    size[a] = std::min<std::int64_t>(d[a], subvolume_vox);
+    lo[a] = (d[a] - size[a]) / 2;
+  }
+  return crop(img, lo, size);
+}
+
+OptimiseParametersOut optimise_parameters_run(const OptimiseParametersIn& in, const OptimiseParametersParams& p,
+                                              const Context& ctx) {
+  if (!(p.noise_sigma > 0))
+    throw Error("noise_sigma is " + fmt(p.noise_sigma) + "; the optimiser needs the noise level",
+                "bind it to the noise estimate, e.g. noise_sigma: {from: sigma.noise, key: sigma}");
+  if (!in.noisy->grid.same_geometry(in.truth->grid, 1e-4))
+    throw Error("noisy model (" + in.noisy->grid.describe() + ") and truth (" + in.truth->grid.describe() +
+                    ") are not on the same grid",
+                "connect the synthetic model made from this pseudo ground truth");
+  const Image noisy = optimisation_region(*in.noisy, p.region, p.slice_index, p.subvolume_vox);
+  const Image truth = optimisation_region(*in.truth, p.region, p.slice_index, p.subvolume_vox);
+
+  DiffusionSchedule base;
+  base.alpha = p.alpha;
+  base.beta = p.beta;
+  base.m = p.m;
+  base.dt = p.dt;
+  base.max_time = p.max_time;
+  base.tolerance = p.tolerance;
+  // Search coordinates: x0 = ln(lambda0 / noise_sigma), x1 = sigma0 in mm.
+  const std::vector<double> lower{std::log(p.lambda0_per_sigma[0]), p.sigma0_range_mm[0]};
+  const std::vector<double> upper{std::log(p.lambda0_per_sigma[1]), p.sigma0_range_mm[1]};
+  const bool with_median = p.median_threshold > 0 && p.noise_sigma > p.median_threshold;
+  auto cost = [&](const std::vector<double>& x) {
+    DiffusionSchedule s = base;
+    s.lambda0 = p.noise_sigma * std::exp(x[0]);
+    s.sigma0_mm = x[1];
+    const Image corrected = bias_correct(diffuse(noisy, s, null_context()), p.noise_sigma);
+    return mse(with_median ? filter::median3(corrected) : corrected, truth);
+  };
+
+  const double mse_start = mse(bias_correct(noisy, p.noise_sigma), truth);
+  const int g = p.grid_points;
+  std::vector<std::vector<double>> points;
+  for (int i = 0; i < g; ++i)
+    for (int j = 0; j < g; ++j) {
+      const double fi = g == 1 ? 0.5 : double(i) / (g - 1), fj = g == 1 ? 0.5 : double(j) / (g - 1);
+      points.push_back({lower[0] + fi * (upper[0] - lower[0]), lower[1] + fj * (upper[1] - lower[1])});
+    }
+  std::vector<double> values(points.size());
+  parallel_for(0, static_cast<std::int64_t>(points.size()), 1, [&](std::int64_t lo, std::int64_t hi) {
+    for (std::int64_t i = lo; i < hi; ++i) values[i] = cost(points[i]);
+  });
+  ctx.progress(0.5);
+  ctx.check_cancelled();
+  const auto best_grid = static_cast<std::size_t>(std::min_element(values.begin(), values.end()) - values.begin());
+  const std::vector<double> step{(upper[0] - lower[0]) / std::max(g - 1, 1), (upper[1] - lower[1]) / std::max(g - 1, 1)};
+  int evaluations = static_cast<int>(points.size());
+  auto counted = [&](const std::vector<double>& x) {
+    ctx.check_cancelled();
+    ctx.progress(0.5 + 0.5 * std::min(1.0, double(evaluations++ - int(points.size())) / std::max(p.max_evaluations, 1)));
+    return cost(x);
+  };
+  NelderMeadResult nm{points[best_grid], values[best_grid], 0, true};
+  if (p.max_evaluations > 0)
+    nm = nelder_mead(counted, points[best_grid], step, lower, upper, p.max_evaluations, 1e-4 * values[best_grid],
+                     1e-2);
+  if (nm.f > values[best_grid]) nm.x = points[best_grid], nm.f = values[best_grid];
+
+  const double lambda0 = p.noise_sigma * std::exp(nm.x[0]), sigma0 = nm.x[1];
+  const bool improved = nm.f < mse_start;
+  const bool on_boundary = std::abs(nm.x[0] - lower[0]) < 1e-3 || std::abs(nm.x[0] - upper[0]) < 1e-3 ||
+                           (upper[1] > lower[1] && std::abs(nm.x[1] - upper[1]) < 1e-3);
+  ctx.log("optimised lambda0 = " + fmt(lambda0) + " intensity/mm, sigma0 = " + fmt(sigma0) + " mm: MSE " + fmt(nm.f) +
+          " (unfiltered " + fmt(mse_start) + ") after " + std::to_string(evaluations) + " diffusions on " +
+          noisy.grid.describe());
+  if (!improved)
+    ctx.log("warning: the optimiser could not improve on the unfiltered image (MSE " + fmt(mse_start) +
+            "); the parameters returned do no better than no diffusion: check noise_sigma and the pseudo ground truth");
+  if (on_boundary)
+    ctx.log("warning: the optimum lies on the edge of the search range (lambda0_per_sigma " +
+            fmt(p.lambda0_per_sigma[0]) + ".." + fmt(p.lambda0_per_sigma[1]) + ", sigma0_range_mm " +
+            fmt(p.sigma0_range_mm[0]) + ".." + fmt(p.sigma0_range_mm[1]) + "): widen it");
+  auto out = std::make_shared<Scalars>();
+  out->set("lambda0", lambda0, "intensity/mm")
+      .set("sigma0", sigma0, "mm")
+      .set("mse", nm.f, "intensity^2")
+      .set("mse_start", mse_start, "intensity^2")
+      .set("evaluations", evaluations)
+      .set("improved", improved ? 1.0 : 0.0)
+      .set("on_boundary", on_boundary ? 1.0 : 0.0);
+  return {out};
+}
+
+NodeType optimise_parameters_node() {
+  return NodeSpec<OptimiseParametersIn, OptimiseParametersOut, OptimiseParametersParams>("denoise.optimise_parameters", 1)
+      .doc("Finds the anisotropic diffusion's (lambda0, sigma0) minimising MSE(bias_correct(diffuse(noisy)), truth) "
+           "(thesis 3.3.4, eq. 3.17): a grid_points^2 grid (lambda0 log-spaced in multiples of noise_sigma, sigma0 "
+           "linear), evaluated in parallel, then Nelder-Mead from the best grid point. By default it works on the "
+           "middle axial slice of a 3D volume, as the thesis did. Reports when it cannot beat the unfiltered image "
+           "or its optimum is on the edge of the range. The schedule params must match the diffusion node's.")
+      .input("noisy", &OptimiseParametersIn::noisy, "synthetic noisy model (denoise.synthetic_model)")
+      .input("truth", &OptimiseParametersIn::truth, "its noise-free image (the FCM pseudo ground truth)")
+      .output("params", &OptimiseParametersOut::params,
+              "lambda0 (intensity/mm), sigma0 (mm), mse, mse_start, evaluations, improved, on_boundary")
+      .param("noise_sigma", &OptimiseParametersParams::noise_sigma, "intensity", at_least(0.0), "Rician noise sd")
+      .param("lambda0_per_sigma", &OptimiseParametersParams::lambda0_per_sigma, "1/mm", in_range(1e-6, 1e6),
+             "[lo, hi] search range of lambda0 / noise_sigma")
+      .param("sigma0_range_mm", &OptimiseParametersParams::sigma0_range_mm, "mm", in_range(0.0, 50.0),
+             "[lo, hi] search range of sigma0")
+      .param("grid_points", &OptimiseParametersParams::grid_points, "", in_range(1, 50), "coarse grid points per axis")
+      .param("max_evaluations", &OptimiseParametersParams::max_evaluations, "", in_range(0, 10000),
+             "Nelder-Mead evaluations after the grid; 0 = grid only")
+      .choice("region", &OptimiseParametersParams::region, {"all", "axial_slice", "subvolume"},
+              "where to optimise: the whole image, one axial slice, or a centred cube")
+      .param("slice_index", &OptimiseParametersParams::slice_index, "vox", in_range(-1, 100000), "axial slice; -1 = middle")
+      .param("subvolume_vox", &OptimiseParametersParams::subvolume_vox, "vox", in_range(4, 100000), "cube edge")
+      .param("median_threshold", &OptimiseParametersParams::median_threshold, "intensity", any_value(),
+             "include the final 3^d median in the score when noise_sigma exceeds it; <= 0 = never (thesis)")
+      .param("alpha", &OptimiseParametersParams::alpha, "mm^2", in_range(0.0, 1e6), "lambda decay time")
+      .param("beta", &OptimiseParametersParams::beta, "mm^2", in_range(0.0, 1e6), "sigma ramp length")
+      .param("m", &OptimiseParametersParams::m, "", in_range(1, 6), "Weickert exponent")
+      .param("dt", &OptimiseParametersParams::dt, "mm^2", at_least(0.0), "time step; 0 = stable limit")
+      .param("max_time", &OptimiseParametersParams::max_time, "mm^2", in_range(0.0, 1e6), "diffusion time cap")
+      .param("tolerance", &OptimiseParametersParams::tolerance, "", in_range(0.0, 1.0), "diffusion convergence")
+      .check([](const OptimiseParametersParams& p) -> std::pair<std::string, std::string> {
+        if (p.lambda0_per_sigma.size() != 2 || !(p.lambda0_per_sigma[0] < p.lambda0_per_sigma[1]))
+          return {"lambda0_per_sigma must be [lo, hi] with lo < hi", "e.g. lambda0_per_sigma: [0.03, 3]"};
+        if (p.sigma0_range_mm.size() != 2 || !(p.sigma0_range_mm[0] <= p.sigma0_range_mm[1]))
+          return {"sigma0_range_mm must be [lo, hi] with lo <= hi", "e.g. sigma0_range_mm: [0, 4]"};
+        return {};
+      })
+      .run(&optimise_parameters_run);
+}
+
+}  // namespace mf::nodes::denoise

@@ -1,0 +1,41 @@
+// denoise.optimise_parameters: (lambda0, sigma0) minimising the MSE of the bias-corrected diffusion of the
+// synthetic model against its pseudo ground truth (thesis 3.3.4): a coarse grid, then Nelder-Mead.
+#pragma once
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "framework/node_spec.h"
+#include "nodes/types/image.h"
+#include "nodes/types/scalars.h"
+
+namespace mf::nodes::denoise {
+
+struct OptimiseParametersIn { std::shared_ptr<const Image> noisy, truth; };
+struct OptimiseParametersOut { std::shared_ptr<const Scalars> params; };
+struct OptimiseParametersParams {
+  double noise_sigma = 0.0;                       ///< Rician sd, for bias correction and the lambda range
+  std::vector<double> lambda0_per_sigma{0.03, 3.0};  ///< search range of lambda0 / noise_sigma (per mm)
+  std::vector<double> sigma0_range_mm{0.0, 4.0};
+  int grid_points = 6;                            ///< per axis (lambda log-spaced, sigma linear)
+  int max_evaluations = 40;                       ///< Nelder-Mead budget after the grid
+  std::string region = "axial_slice";             ///< all | axial_slice | subvolume
+  int slice_index = -1;                           ///< axial (z) slice; -1 = the middle one
+  int subvolume_vox = 64;                         ///< edge of the centred cube for region = subvolume
+  /// Score the chain's final output: the 3^d median follows the bias correction when noise_sigma >
+  /// median_threshold (as filter.median does in the graph); <= 0 never (the thesis's objective, eq. 3.17).
+  double median_threshold = 0.0;
+  // The diffusion schedule: keep these equal to the denoise.anisotropic_diffusion node's.
+  double alpha = 10.0, beta = 10.0;
+  int m = 4;
+  double dt = 0.0, max_time = 30.0, tolerance = 1e-4;
+};
+
+OptimiseParametersOut optimise_parameters_run(const OptimiseParametersIn& in, const OptimiseParametersParams& p,
+                                              const Context& ctx);
+NodeType optimise_parameters_node();
+
+/// The region of `img` the optimiser works on (a copy; the whole image for region = all or a 2D image).
+Image optimisation_region(const Image& img, const std::string& region, int slice_index, int subvolume_vox);
+
+}  // namespace mf::nodes::denoise

@@ -1,0 +1,133 @@
+#include "nodes/denoise/optimise_parameters.h"
+
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <mutex>
+
+#include "nodes/denoise/diffusion.h"
+#include "nodes/denoise/nelder_mead.h"
+#include "nodes/denoise/rician.h"
+#include "nodes/filter/median.h"
+#include "phantoms.h"
+
+using namespace mf;
+using namespace mf::nodes::denoise;
+
+namespace {
+
+class RecordingContext : public Context {
+ public:
+  void log(std::string_view m) const override {
+    std::lock_guard<std::mutex> lock(mutex_);
+    lines.emplace_back(m);
+  }
+  mutable std::vector<std::string> lines;
+
+ private:
+  mutable std::mutex mutex_;
+};
+
+}  // namespace
+
+TEST_CASE("nelder-mead finds the minimum of a shifted quadratic inside its bounds", "[optimise]") {
+  auto f = [](const std::vector<double>& x) { return (x[0] - 1) * (x[0] - 1) + 3 * (x[1] - 2) * (x[1] - 2) + x[0] * x[1] * 0.5; };
+  // Analytic minimum of 2(x-1) + 0.5y = 0, 6(y-2) + 0.5x = 0.
+  const double y = (12 - 0.5) / (6 - 0.125), x = 1 - 0.25 * y;
+  const auto r = nelder_mead(f, {0, 0}, {1, 1}, {-10, -10}, {10, 10}, 500, 1e-12, 1e-7);
+  CHECK(r.converged);
+  CHECK(r.x[0] == Approx(x).margin(1e-4));
+  CHECK(r.x[1] == Approx(y).margin(1e-4));
+}
+
+TEST_CASE("nelder-mead respects its bounds", "[optimise]") {
+  auto f = [](const std::vector<double>& x) { return (x[0] - 5) * (x[0] - 5) + x[1] * x[1]; };
+  const auto r = nelder_mead(f, {0, 1}, {0.5, 0.5}, {-1, -1}, {2, 1}, 500, 1e-12, 1e-8);
+  CHECK(r.x[0] == Approx(2).margin(1e-6));
+  CHECK(r.x[1] == Approx(0).margin(1e-4));
+}
+
+TEST_CASE("the optimiser finds the known optimum of a synthetic case", "[optimise]") {
+  const Image truth = test::class_phantom(40, false, 60, 120, 200);
+  const double sigma = 12;
+  const Image noisy = add_rician_noise(truth, sigma, 31);
+  // Brute force on a fine grid: the known optimum.
+  double best = 1e300;
+  for (int i = 0; i <= 24; ++i)
+    for (int j = 0; j <= 12; ++j) {
+      DiffusionSchedule s;
+      s.lambda0 = sigma * 0.03 * std::pow(100.0, i / 24.0);  // the optimiser's default search range
+      s.sigma0_mm = 4.0 * j / 12;
+      best = std::min(best, test::mse(bias_correct(diffuse(noisy, s, null_context()), sigma), truth));
+    }
+  OptimiseParametersParams p;
+  p.noise_sigma = sigma;
+  p.grid_points = 4;
+  const auto out = optimise_parameters_run({std::make_shared<Image>(noisy), std::make_shared<Image>(truth)}, p,
+                                           null_context()).params;
+  CHECK(*out->get("mse") <= best * 1.02);
+  CHECK(*out->get("improved") == 1);
+  // The reported MSE is the MSE of the reported parameters.
+  DiffusionSchedule s;
+  s.lambda0 = *out->get("lambda0");
+  s.sigma0_mm = *out->get("sigma0");
+  CHECK(test::mse(bias_correct(diffuse(noisy, s, null_context()), sigma), truth) == Approx(*out->get("mse")).epsilon(1e-6));
+}
+
+TEST_CASE("with median_threshold the optimiser scores the median-filtered chain output", "[optimise]") {
+  const Image truth = test::class_phantom(40, false, 60, 120, 200);
+  const double sigma = 12;
+  const Image noisy = add_rician_noise(truth, sigma, 32);
+  OptimiseParametersParams p;
+  p.noise_sigma = sigma;
+  p.grid_points = 3;
+  p.max_evaluations = 15;
+  p.median_threshold = 5;
+  const auto out = optimise_parameters_run({std::make_shared<Image>(noisy), std::make_shared<Image>(truth)}, p,
+                                           null_context()).params;
+  DiffusionSchedule s;
+  s.lambda0 = *out->get("lambda0");
+  s.sigma0_mm = *out->get("sigma0");
+  const Image chain = nodes::filter::median3(bias_correct(diffuse(noisy, s, null_context()), sigma));
+  CHECK(test::mse(chain, truth) == Approx(*out->get("mse")).epsilon(1e-6));
+}
+
+TEST_CASE("an optimiser that cannot improve on the unfiltered image says so", "[optimise]") {
+  // A noise-free image of fine detail: any diffusion only blurs it.
+  Image fine(test::grid_of(32, 32, 1));
+  for (std::int64_t j = 0; j < 32; ++j)
+    for (std::int64_t i = 0; i < 32; ++i) fine.data[fine.grid.index(i, j, 0)] = ((i + j) % 2) ? 200.0f : 100.0f;
+  auto img = std::make_shared<Image>(fine);
+  OptimiseParametersParams p;
+  p.noise_sigma = 1e-3;
+  p.grid_points = 3;
+  p.max_evaluations = 10;
+  RecordingContext ctx;
+  const auto out = optimise_parameters_run({img, img}, p, ctx).params;
+  CHECK(*out->get("improved") == 0);
+  bool said = false;
+  for (const auto& l : ctx.lines) said |= l.rfind("warning: the optimiser could not improve on the unfiltered image", 0) == 0;
+  CHECK(said);
+}
+
+TEST_CASE("the optimiser restricts itself to the middle axial slice of a volume", "[optimise]") {
+  Image vol = test::class_phantom(12, true, 60, 120, 200);
+  for (std::int64_t k = 0; k < 12; ++k) vol.data[vol.grid.index(0, 0, k)] = float(k);
+  const Image slice = optimisation_region(vol, "axial_slice", -1, 64);
+  CHECK(slice.grid.dims == std::array<std::int64_t, 3>{12, 12, 1});
+  CHECK(slice.data[0] == 6.0f);
+  CHECK(slice.grid.origin[2] == Approx(6.0));
+  const Image cube = optimisation_region(vol, "subvolume", -1, 4);
+  CHECK(cube.grid.dims == std::array<std::int64_t, 3>{4, 4, 4});
+  CHECK(cube.data[0] == vol.at(4, 4, 4));
+}
+
+TEST_CASE("the optimiser needs the noise level", "[optimise][errors]") {
+  auto img = std::make_shared<Image>(test::grid_of(8, 8, 1));
+  try {
+    optimise_parameters_run({img, img}, {}, null_context());
+    FAIL("no error");
+  } catch (const Error& e) {
+    CHECK(std::string(e.what()) == "noise_sigma is 0; the optimiser needs the noise level");
+    CHECK(e.help() == "bind it to the noise estimate, e.g. noise_sigma: {from: sigma.noise, key: sigma}");
+  }
+}
