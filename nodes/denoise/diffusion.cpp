@@ -8,6 +8,7 @@
 
 #include "nodes/denoise/fast_math.h"
 #include "nodes/denoise/local_stats.h"
+#include "nodes/image/gaussian.h"
 
 namespace mf::nodes::denoise {
 
@@ -132,69 +133,6 @@ double step(const float* I, const float* g, float* O, const Layout& L, const flo
   });
 }
 
-// Separable Gaussian (sd in mm, 3-sd kernel, replicated border) of src into dst, using tmp; the same
-// kernel as nodes/image/gaussian but with rows combined whole along y and z, so that every pass is
-// contiguous and vectorised (the Catte regularisation runs it once per iteration).
-std::vector<float> gaussian_kernel(double sigma_vox) {
-  const int radius = std::max(1, static_cast<int>(std::ceil(3.0 * sigma_vox)));
-  std::vector<float> k(2 * radius + 1);
-  double sum = 0;
-  for (int i = -radius; i <= radius; ++i) sum += k[i + radius] = static_cast<float>(std::exp(-0.5 * i * i / (sigma_vox * sigma_vox)));
-  for (auto& v : k) v = static_cast<float>(v / sum);
-  return k;
-}
-
-void blur(const float* src, float* dst, float* tmp, const Layout& L, const Grid& grid, double sigma_mm) {
-  const std::int64_t n = L.nx * L.ny * L.nz;
-  const float* cur = src;
-  float* bufs[2] = {tmp, dst};
-  int which = 0;
-  int passes = 0;
-  for (int axis = 0; axis < 3; ++axis) {
-    const std::int64_t len = grid.dims[axis];
-    const double sv = sigma_mm / grid.spacing[axis];
-    if (len < 2 || sv < 1e-3) continue;
-    ++passes;
-  }
-  if (passes % 2 == 1) std::swap(bufs[0], bufs[1]);  // so that the last pass lands in dst
-  for (int axis = 0; axis < 3; ++axis) {
-    const std::int64_t len = grid.dims[axis];
-    const double sv = sigma_mm / grid.spacing[axis];
-    if (len < 2 || sv < 1e-3) continue;
-    const std::vector<float> k = gaussian_kernel(sv);
-    const int r = static_cast<int>(k.size() / 2);
-    float* out = bufs[which];
-    parallel_for(0, L.ny * L.nz, 16, [&](std::int64_t lo, std::int64_t hi) {
-      std::vector<float> line;
-      for (std::int64_t row = lo; row < hi; ++row) {
-        const std::int64_t j = row % L.ny, kk = row / L.ny;
-        float* __restrict o = out + L.row(j, kk);
-        if (axis == 0) {
-          const float* s = cur + L.row(j, kk);
-          line.assign(static_cast<std::size_t>(L.nx + 2 * r), 0.0f);
-          for (std::int64_t i = -r; i < L.nx + r; ++i) line[i + r] = s[std::clamp<std::int64_t>(i, 0, L.nx - 1)];
-          for (std::int64_t i = 0; i < L.nx; ++i) o[i] = 0.0f;
-          for (int t = 0; t <= 2 * r; ++t) {
-            const float kt = k[t];
-            const float* __restrict p = line.data() + t;
-            for (std::int64_t i = 0; i < L.nx; ++i) o[i] += kt * p[i];
-          }
-        } else {
-          for (std::int64_t i = 0; i < L.nx; ++i) o[i] = 0.0f;
-          for (int t = -r; t <= r; ++t) {
-            const float kt = k[t + r];
-            const float* __restrict p = cur + (axis == 1 ? L.row(j + t, kk) : L.row(j, kk + t));
-            for (std::int64_t i = 0; i < L.nx; ++i) o[i] += kt * p[i];
-          }
-        }
-      }
-    });
-    cur = out;
-    which ^= 1;
-  }
-  if (passes == 0) std::copy(src, src + n, dst);
-}
-
 template <class G>
 Image run_scheme(const Image& in, const DiffusionSchedule& s, const Context& ctx, DiffusionStats* stats, G gf) {
   const Grid& grid = in.grid;
@@ -230,7 +168,7 @@ Image run_scheme(const Image& in, const DiffusionSchedule& s, const Context& ctx
     if (sigma > 0) {
       smoothed.resize(in.data.size());
       scratch.resize(in.data.size());
-      blur(cur.data.data(), smoothed.data(), scratch.data(), L, grid, sigma);  // Catte et al. 1992, eq. 3.5
+      gaussian_blur(cur.data.data(), smoothed.data(), scratch.data(), grid, {sigma, sigma, sigma});  // Catte et al. 1992, eq. 3.5
       conductance(smoothed.data(), g.data(), L, c, inv_l2, gf);
     } else {
       conductance(cur.data.data(), g.data(), L, c, inv_l2, gf);
@@ -257,14 +195,6 @@ Image run_weickert(const Image& in, const DiffusionSchedule& s, const Context& c
 }
 
 }  // namespace
-
-Image regularise(const Image& in, double sigma_mm) {
-  Image out(in.grid);
-  std::vector<float> tmp(in.data.size());
-  blur(in.data.data(), out.data.data(), tmp.data(), Layout{in.grid.dims[0], in.grid.dims[1], in.grid.dims[2]}, in.grid,
-       sigma_mm);
-  return out;
-}
 
 double stable_time_step(const Grid& grid) {
   double sum = 0;

@@ -39,10 +39,6 @@ struct DiffusionStats {
 /// Parallel over rows; the result does not depend on the thread count.
 Image diffuse(const Image& in, const DiffusionSchedule& schedule, const Context& ctx, DiffusionStats* stats = nullptr);
 
-/// The scheme's Catte regularisation G_sigma * I: the kernel of nodes/image/gaussian.h (3-sd truncation,
-/// replicated border) computed with whole-row passes, which is several times faster on volumes.
-Image regularise(const Image& in, double sigma_mm);
-
 /// 1 / (2 sum_a 1/h_a^2) over the axes with more than one voxel: 1/4 in 2D and 1/6 in 3D at 1 mm.
 double stable_time_step(const Grid& grid);
 

@@ -101,17 +101,6 @@ TEST_CASE("anisotropic diffusion keeps a step edge sharper than a gaussian of th
   CHECK(edge_mse(ad, clean) < 0.25 * edge_mse(gauss, clean));
 }
 
-TEST_CASE("the scheme's regularisation equals gaussian_blur on 2D and anisotropic 3D grids", "[diffusion]") {
-  for (bool three_d : {false, true}) {
-    Image img = add_rician_noise(test::class_phantom(three_d ? 20 : 40, three_d, 60, 120, 200), 10, 4);
-    img.grid.spacing = {1.0, 0.8, 1.5};
-    for (double s : {0.4, 1.3}) {
-      const Image a = regularise(img, s), b = gaussian_blur(img, s);
-      for (std::size_t v = 0; v < a.data.size(); ++v) REQUIRE(a.data[v] == Approx(b.data[v]).margin(1e-3));
-    }
-  }
-}
-
 TEST_CASE("a constant image is left unchanged by diffusion", "[diffusion]") {
   Image flat(test::grid_of(16, 12, 8));
   std::fill(flat.data.begin(), flat.data.end(), 42.0f);
