@@ -138,7 +138,7 @@ void add_native_format(Registry& registry, const std::string& type) {
                          std::string stored(name_len, '\0');
                          in.read(stored.data(), static_cast<std::streamsize>(name_len));
                          if (stored != type)
-                           throw Error("'" + path.string() + "' holds a " + stored + ", not a " + type,
+                           throw Error("'" + path.string() + "' holds a value of type " + stored + ", not " + type,
                                        "connect it to an input of type " + stored);
                          const auto start = in.tellg();
                          PackedInfo info;

@@ -85,7 +85,7 @@ TEST_CASE("a .mfv file of another type is refused with both type names", "[regis
     read_value("image", dir / "s.mfv");
     FAIL("read a scalars file as an image");
   } catch (const Error& e) {
-    CHECK(std::string(e.what()) == "'" + path + "' holds a scalars, not a image");
+    CHECK(std::string(e.what()) == "'" + path + "' holds a value of type scalars, not image");
     CHECK(e.help() == "connect it to an input of type scalars");
   }
   write_file(dir / "junk.mfv", "this is not a morphflow file");
