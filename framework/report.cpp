@@ -104,7 +104,12 @@ std::map<std::string, std::string> read_report_statuses(const std::filesystem::p
   std::map<std::string, std::string> out;
   try {
     auto j = json::parse(in);
-    for (const auto& n : j.at("nodes")) out[n.at("id").get<std::string>()] = n.at("status").get<std::string>();
+    for (const auto& n : j.at("nodes")) {
+      const auto id = n.at("id").get<std::string>(), status = n.at("status").get<std::string>();
+      out[id] = status;
+      if (n.contains("variants"))
+        for (const auto& v : n.at("variants")) out[id + "@" + v.get<std::string>()] = status;
+    }
   } catch (const std::exception& e) {
     throw Error("report " + path.string() + " is not a morphflow run report: " + e.what());
   }
@@ -154,7 +159,10 @@ std::string pipeline_dot(const Pipeline& pipe, const std::map<std::string, std::
   for (std::size_t i = 0; i < pipe.nodes.size(); ++i) {
     const auto& n = pipe.nodes[i];
     std::string fill = "white";
-    if (auto it = statuses.find(n.id); it != statuses.end())
+    // "id@variant" first: in an ablation the same id can be several instances with different fates.
+    auto it = n.variants.empty() ? statuses.end() : statuses.find(n.id + "@" + n.variants.front());
+    if (it == statuses.end()) it = statuses.find(n.id);
+    if (it != statuses.end())
       if (auto c = kColour.find(it->second); c != kColour.end()) fill = c->second;
     s << "  n" << i << " [label=\"" << dot_escape(n.id) << "\\n" << n.type->id;
     if (pipe.variants.size() > 1 && n.variants.size() < pipe.variants.size()) {

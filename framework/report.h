@@ -11,11 +11,12 @@ namespace mf {
 
 /// One entry per node (id, type, status, seconds, key, scalars, variants, error), totals, peak memory.
 std::string report_json(const RunReport& report);
-/// Reads a report written by report_json: node id -> status (for `dot --report`).
+/// Reads a report written by report_json: node id -> status, and "id@variant" -> status for each variant
+/// an instance belongs to (for `dot --report`).
 std::map<std::string, std::string> read_report_statuses(const std::filesystem::path& path);
 /// A fixed-width table of the same, for the terminal.
 std::string report_table(const RunReport& report);
-/// Graphviz DOT of a pipeline, nodes coloured by status when `statuses` has them.
+/// Graphviz DOT of a pipeline, nodes coloured by status when `statuses` has them ("id@variant", else "id").
 std::string pipeline_dot(const Pipeline& pipeline, const std::map<std::string, std::string>& statuses = {});
 /// Rows = variants, columns = every "node.port.number" seen; CSV and Markdown. Empty with one variant.
 std::string comparison_csv(const RunReport& report);

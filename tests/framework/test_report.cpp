@@ -77,7 +77,9 @@ TEST_CASE("a report read back gives each node's status", "[report]") {
   auto run = keep_going_run(dir);
   write_text_file(dir / "report.json", report_json(run.report));
   auto statuses = read_report_statuses(dir / "report.json");
-  CHECK(statuses == std::map<std::string, std::string>{{"src", "ran"}, {"bad", "failed"}, {"child", "skipped"}, {"ok", "ran"}});
+  CHECK(statuses == std::map<std::string, std::string>{{"src", "ran"}, {"bad", "failed"}, {"child", "skipped"}, {"ok", "ran"},
+                                                       {"src@base", "ran"}, {"bad@base", "failed"},
+                                                       {"child@base", "skipped"}, {"ok@base", "ran"}});
   write_file(dir / "junk.json", "{\"no\": 1}");
   CHECK_THROWS_AS(read_report_statuses(dir / "junk.json"), Error);
   CHECK_THROWS_AS(read_report_statuses(dir / "missing.json"), Error);
@@ -126,6 +128,22 @@ TEST_CASE("DOT colours nodes by status and draws every edge", "[report]") {
   const auto plain = pipeline_dot(pipe);
   CHECK(plain.find("fillcolor=palegreen") == std::string::npos);
   CHECK(plain.find("  n0 [label=\"a\\ntest.count\", fillcolor=white];\n") != std::string::npos);
+}
+
+TEST_CASE("DOT colours same-id instances of different variants by their own status", "[report]") {
+  TempDir dir;
+  auto g = write_yaml(dir, "g.yaml",
+                      "morphflow: 1\nnodes:\n"
+                      "  a: {type: test.count, params: {value: 1}}\n"
+                      "variants:\n  other: {a: {params: {value: 2}}}\n");
+  auto pipe = load_pipeline(test_registry(), g);
+  REQUIRE(pipe.nodes.size() == 2);
+  write_text_file(dir / "report.json",
+                  R"({"nodes": [{"id": "a", "status": "ran", "variants": ["base"]},
+                                {"id": "a", "status": "failed", "variants": ["other"]}]})");
+  const auto dot = pipeline_dot(pipe, read_report_statuses(dir / "report.json"));
+  CHECK(dot.find("  n0 [label=\"a\\ntest.count\\n[base]\", fillcolor=palegreen];\n") != std::string::npos);
+  CHECK(dot.find("  n1 [label=\"a\\ntest.count\\n[other]\", fillcolor=salmon];\n") != std::string::npos);
 }
 
 TEST_CASE("a node description lists ports and params with defaults, units and ranges", "[report]") {
