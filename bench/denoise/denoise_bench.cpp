@@ -4,6 +4,8 @@
 //   bench_denoise [--input PATH] [--cases 2d,3d] [--sigmas 5,10,15,20,25] [--methods all|a,b,..]
 //                 [--csv FILE] [--oracle-subvolume 64] [--region subvolume|axial_slice|all]
 //                 [--subvolume 48] [--grid 5] [--thesis-objective]
+//                 [--small-nlm-3d] [--scheme aos|explicit] [--m 4] [--dt 0] [--alpha 10] [--beta 10]   (the diffusion
+//                 schedule; --alpha sets beta too, a later --beta overrides it)
 // The defaults of the automatic chain (aadm) are those of graphs/mr_denoise.yaml; --thesis-objective scores
 // the optimiser on AD + bias correction only (thesis eq. 3.17) instead of the whole chain with its median,
 // --region axial_slice optimises on the middle axial slice as the thesis did.
@@ -50,11 +52,24 @@ struct Options {
   bool median_in_objective = true;
   int subvolume = 48;
   int grid = 5;
+  // The diffusion schedule of aadm and oracle (node defaults unless given): --scheme, --m, --dt, --alpha.
+  denoise::AnisotropicDiffusionParams ad;
+  bool small_nlm_3d = false;  // --small-nlm-3d: 7^3 search / 3^3 patch in 3D instead of the 11^3 / 5^3
 };
 
+// The optimiser diffuses with the same schedule as the AD node.
+void copy_schedule(const Options& o, denoise::OptimiseParametersParams& op) {
+  op.scheme = o.ad.scheme;
+  op.m = o.ad.m;
+  op.dt = o.ad.dt;
+  op.alpha = o.ad.alpha;
+  op.beta = o.ad.beta;
+}
+
 // AD -> bias correction -> median if sigma > 5: the post-optimisation half of the chain (thesis 3.3.5).
-Image diffuse_and_finish(const Image& noisy, double lambda0, double sigma0, double sigma, bool median = true) {
-  denoise::AnisotropicDiffusionParams ad;
+Image diffuse_and_finish(const Options& o, const Image& noisy, double lambda0, double sigma0, double sigma,
+                         bool median = true) {
+  denoise::AnisotropicDiffusionParams ad = o.ad;
   ad.lambda0 = lambda0;
   ad.sigma0_mm = sigma0;
   auto img = std::make_shared<Image>(noisy);
@@ -97,15 +112,19 @@ Chain aadm(const Image& noisy_in, const Options& o) {
   op.subvolume_vox = o.subvolume;
   op.grid_points = o.grid;
   op.median_threshold = o.median_in_objective ? 5 : 0;
+  copy_schedule(o, op);
   const auto params = denoise::optimise_parameters_run({model, fcm.pseudo_truth}, op, null_context()).params;
   const double t_opt = seconds_since(t);
   c.lambda0 = *params->get("lambda0");
   c.sigma0 = *params->get("sigma0");
   t = std::chrono::steady_clock::now();
-  c.out = diffuse_and_finish(noisy_in, c.lambda0, c.sigma0, c.sigma);
+  c.out = diffuse_and_finish(o, noisy_in, c.lambda0, c.sigma0, c.sigma);
   const double t_ad = seconds_since(t);
-  std::snprintf(buf, sizeof buf, "fcm %.2fs (%d it), noise+model %.2fs, optimise %.2fs (%d evals), AD+bias+median %.2fs",
-                t_fcm, int(*fcm.centres->get("iterations")), t_model, t_opt, int(*params->get("evaluations")), t_ad);
+  std::snprintf(buf, sizeof buf,
+                "fcm %.2fs (%d it), noise+model %.2fs, optimise %.2fs (%d evals, model mse %.2f from %.2f), "
+                "AD+bias+median %.2fs",
+                t_fcm, int(*fcm.centres->get("iterations")), t_model, t_opt, int(*params->get("evaluations")),
+                *params->get("mse"), *params->get("mse_start"), t_ad);
   c.stages = buf;
   return c;
 }
@@ -130,6 +149,12 @@ Options parse(int argc, char** argv) {
     else if (a == "--thesis-objective") o.median_in_objective = false;
     else if (a == "--grid") o.grid = std::stoi(next());
     else if (a == "--subvolume") o.subvolume = std::stoi(next());
+    else if (a == "--small-nlm-3d") o.small_nlm_3d = true;
+    else if (a == "--scheme") o.ad.scheme = next();
+    else if (a == "--m") o.ad.m = std::stoi(next());
+    else if (a == "--dt") o.ad.dt = std::stod(next());
+    else if (a == "--alpha") o.ad.alpha = o.ad.beta = std::stod(next());
+    else if (a == "--beta") o.ad.beta = std::stod(next());
     else throw std::runtime_error("unknown option " + a);
   }
   return o;
@@ -161,6 +186,9 @@ int main(int argc, char** argv) try {
       };
       std::map<std::string, std::function<void()>> run;
       run["noisy"] = [&] { report("noisy", noisy, 0, ""); };
+      run["truth_median"] = [&] {  // what the final median alone costs: the 3^d median of the noise-free image
+        report("truth_median", filter::median3(cs.truth), 0, "3^d median of the ground truth, no noise");
+      };
       run["aadm"] = [&] {
         const auto t = std::chrono::steady_clock::now();
         const Chain c = aadm(noisy, o);
@@ -175,7 +203,7 @@ int main(int argc, char** argv) try {
       run["aadm_nomedian"] = [&] {  // the same parameters as aadm, without the final median
         if (!(aadm_lambda0 > 0)) throw std::runtime_error("aadm_nomedian needs aadm before it in --methods");
         const auto t = std::chrono::steady_clock::now();
-        const Image out = diffuse_and_finish(noisy, aadm_lambda0, aadm_sigma0, sigma_est, false);
+        const Image out = diffuse_and_finish(o, noisy, aadm_lambda0, aadm_sigma0, sigma_est, false);
         report("aadm_nomedian", out, seconds_since(t), "AD + bias correction only");
       };
       run["oracle"] = [&] {
@@ -185,9 +213,10 @@ int main(int argc, char** argv) try {
         op.region = cs.name == "3d" ? "subvolume" : "all";
         op.subvolume_vox = o.oracle_subvolume;
         op.median_threshold = o.median_in_objective ? 5 : 0;
+        copy_schedule(o, op);
         const auto p = denoise::optimise_parameters_run({noisy_ptr, std::make_shared<Image>(cs.truth)}, op,
                                                         null_context()).params;
-        const Image out = diffuse_and_finish(noisy, *p->get("lambda0"), *p->get("sigma0"), op.noise_sigma);
+        const Image out = diffuse_and_finish(o, noisy, *p->get("lambda0"), *p->get("sigma0"), op.noise_sigma);
         char note[160];
         std::snprintf(note, sizeof note, "lambda0 %.3f sigma0 %.3f (optimised on %s)", *p->get("lambda0"),
                       *p->get("sigma0"), op.region.c_str());
@@ -215,10 +244,12 @@ int main(int argc, char** argv) try {
         denoise::NlmParams p;
         p.unbiased = unbiased;
         p.noise_sigma = est();
-        if (cs.name == "3d") p.search_radius_vox = 3, p.patch_radius_vox = 1;
+        if (cs.name == "3d" && o.small_nlm_3d) p.search_radius_vox = 3, p.patch_radius_vox = 1;
         return denoise::nlm_run({noisy_ptr}, p, null_context()).denoised;
       };
-      const std::string nlm_note = cs.name == "3d" ? "h 1.2 sigma_est, search 7^3, patch 3^3" : "h 1.2 sigma_est, search 11^2, patch 5^2";
+      const std::string nlm_note = cs.name != "3d"    ? "h 1.2 sigma_est, search 11^2, patch 5^2"
+                                   : o.small_nlm_3d ? "h 1.2 sigma_est, search 7^3, patch 3^3"
+                                                    : "h 1.2 sigma_est, search 11^3, patch 5^3";
       simple("nlm", [&] { return nlm(false); }, nlm_note);
       simple("unlm", [&] { return nlm(true); }, nlm_note);
       for (const auto& m : o.methods) {

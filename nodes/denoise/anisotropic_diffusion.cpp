@@ -14,6 +14,7 @@ AnisotropicDiffusionOut anisotropic_diffusion_run(const AnisotropicDiffusionIn& 
   s.alpha = p.alpha;
   s.beta = p.beta;
   s.m = p.m;
+  s.scheme = scheme_named(p.scheme);
   s.dt = p.dt;
   s.max_time = p.max_time;
   s.max_iterations = p.max_iterations;
@@ -29,13 +30,16 @@ AnisotropicDiffusionOut anisotropic_diffusion_run(const AnisotropicDiffusionIn& 
 
 NodeType anisotropic_diffusion_node() {
   return NodeSpec<AnisotropicDiffusionIn, AnisotropicDiffusionOut, AnisotropicDiffusionParams>(
-             "denoise.anisotropic_diffusion", 1)
+             "denoise.anisotropic_diffusion", 2)
       .doc("dI/dt = div(g(|grad G_sigma * I|) grad I) (Catte et al. 1992; thesis eq. 3.5) with Weickert's "
-           "diffusivity g(s) = 1 - exp(-C_m / (s/lambda)^(2m)), C_4 = 3.31488 (Weickert 1998: C_m is the root of "
-           "exp(C) = 1 + 2mC, which makes lambda the flux maximum only with the exponent 2m), lambda = lambda0 "
-           "exp(-t/alpha) and sigma = max(0, sigma0 (1 - t/beta)) (eqs. 3.7-3.9). Explicit scheme at the stable "
-           "step, no flux across the border, run until the mean change rate falls below tolerance or max_time. "
-           "The output is still Rician-biased: follow it with denoise.bias_correct.")
+           "diffusivity g(s) = 1 - exp(-C_m / (s/lambda)^(2m)), C_m the root of exp(C) = 1 + 2mC, which makes lambda "
+           "the flux maximum (Weickert 1998; the thesis writes the exponent as m, eq. 3.6, and cites Weickert's m = 4, "
+           "C_4 = 3.31488). The default m = 1 (C_1 = 1.25643) gave the lowest MSE of m = 1, 2, 4 on colin27 at every "
+           "sigma and on the held-out icbm152 in 2D (3D: within 1%) (bench/RESULTS.md); m = 4 is one param away. lambda = lambda0 exp(-t/alpha) and sigma = max(0, sigma0 (1 - t/beta)) (eqs. 3.7-3.9). "
+           "scheme aos (default): semi-implicit additive operator splitting, stable for any step, dt 5 mm^2 by "
+           "default (six steps to t = 30; the thesis's scheme converged within 5 iterations); explicit: forward "
+           "Euler at the stable step. No flux across the border; runs until the mean change rate falls below "
+           "tolerance or max_time. The output is still Rician-biased: follow it with denoise.bias_correct.")
       .input("image", &AnisotropicDiffusionIn::image, "noisy image, 2D or 3D")
       .output("denoised", &AnisotropicDiffusionOut::denoised, "diffused image on the input grid")
       .param("lambda0", &AnisotropicDiffusionParams::lambda0, "intensity/mm", in_range(1e-6, 1e9),
@@ -44,8 +48,11 @@ NodeType anisotropic_diffusion_node() {
              "initial Gaussian regularisation sd")
       .param("alpha", &AnisotropicDiffusionParams::alpha, "mm^2", in_range(0.0, 1e6), "lambda decay time; 0 = constant")
       .param("beta", &AnisotropicDiffusionParams::beta, "mm^2", in_range(0.0, 1e6), "sigma ramp length; 0 = constant")
-      .param("m", &AnisotropicDiffusionParams::m, "", in_range(1, 6), "Weickert exponent (4 recommended)")
-      .param("dt", &AnisotropicDiffusionParams::dt, "mm^2", at_least(0.0), "time step; 0 = the stable limit")
+      .param("m", &AnisotropicDiffusionParams::m, "", in_range(1, 6), "Weickert exponent: g ~ exp(-C_m (lambda/s)^(2m))")
+      .choice("scheme", &AnisotropicDiffusionParams::scheme, {"aos", "explicit"},
+              "time stepping: semi-implicit AOS (any step) or explicit Euler (at most the stable step)")
+      .param("dt", &AnisotropicDiffusionParams::dt, "mm^2", at_least(0.0),
+             "time step; 0 = the scheme's default (aos: 5, explicit: the stable limit)")
       .param("max_time", &AnisotropicDiffusionParams::max_time, "mm^2", in_range(0.0, 1e6), "diffusion time cap")
       .param("max_iterations", &AnisotropicDiffusionParams::max_iterations, "", in_range(1, 1000000), "iteration cap")
       .param("tolerance", &AnisotropicDiffusionParams::tolerance, "", in_range(0.0, 1.0),

@@ -1,6 +1,7 @@
 // denoise.anisotropic_diffusion: Catte-regularised Weickert diffusion with decaying lambda and sigma (thesis 3.2).
 #pragma once
 #include <memory>
+#include <string>
 
 #include "framework/node_spec.h"
 #include "nodes/types/image.h"
@@ -14,8 +15,9 @@ struct AnisotropicDiffusionParams {
   double sigma0_mm = 1.0;
   double alpha = 10.0;      ///< mm^2
   double beta = 10.0;       ///< mm^2
-  int m = 4;
-  double dt = 0.0;          ///< mm^2, 0 = stable limit
+  int m = 1;                ///< Weickert exponent (g ~ exp(-C_m (lambda/s)^(2m))); 1: see the node doc
+  std::string scheme = "aos";  ///< aos | explicit
+  double dt = 0.0;          ///< mm^2, 0 = the scheme's default
   double max_time = 30.0;   ///< mm^2
   int max_iterations = 2000;
   double tolerance = 1e-4;

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "nodes/denoise/aos.h"
 #include "nodes/denoise/fast_math.h"
 #include "nodes/denoise/local_stats.h"
 #include "nodes/image/gaussian.h"
@@ -133,6 +134,16 @@ double step(const float* I, const float* g, float* O, const Layout& L, const flo
   });
 }
 
+// One AOS step cur -> next; returns sum |next - cur| like step().
+double aos_step_change(const Image& cur, const float* g, Image& next, double h) {
+  aos_step(cur.data.data(), g, next.data.data(), cur.grid, h);
+  return ordered_sum(static_cast<std::int64_t>(cur.data.size()), 1 << 16, [&](std::int64_t lo, std::int64_t hi) {
+    double a = 0;
+    for (std::int64_t v = lo; v < hi; ++v) a += std::abs(next.data[v] - cur.data[v]);
+    return a;
+  });
+}
+
 template <class G>
 Image run_scheme(const Image& in, const DiffusionSchedule& s, const Context& ctx, DiffusionStats* stats, G gf) {
   const Grid& grid = in.grid;
@@ -143,12 +154,13 @@ Image run_scheme(const Image& in, const DiffusionSchedule& s, const Context& ctx
     c[a] = active ? static_cast<float>(0.5 / grid.spacing[a]) : 0.0f;
     w[a] = active ? static_cast<float>(1.0 / (grid.spacing[a] * grid.spacing[a])) : 0.0f;
   }
+  const bool aos = s.scheme == Scheme::aos;
   const double limit = stable_time_step(grid);
-  if (s.dt > limit * (1 + 1e-9))
+  if (!aos && s.dt > limit * (1 + 1e-9))
     throw Error("time step dt = " + fmt(s.dt) + " mm^2 exceeds the stable limit " + fmt(limit) +
                     " mm^2 of the explicit scheme on this grid",
-                "use dt: 0 (the stable limit) or a smaller step");
-  const double dt = s.dt > 0 ? s.dt : limit;
+                "use dt: 0 (the stable limit), a smaller step, or scheme: aos, which is stable for any step");
+  const double dt = s.dt > 0 ? s.dt : aos ? kAosDefaultStep : limit;
   const auto n = static_cast<std::int64_t>(in.data.size());
   const double mean0 =
       ordered_sum(n, 1 << 16, [&](std::int64_t lo, std::int64_t hi) {
@@ -174,7 +186,8 @@ Image run_scheme(const Image& in, const DiffusionSchedule& s, const Context& ctx
       conductance(cur.data.data(), g.data(), L, c, inv_l2, gf);
     }
     const double h = std::min(dt, s.max_time - t);
-    const double change = step(cur.data.data(), g.data(), next.data.data(), L, w, static_cast<float>(0.5 * h));
+    const double change = aos ? aos_step_change(cur, g.data(), next, h)
+                              : step(cur.data.data(), g.data(), next.data.data(), L, w, static_cast<float>(0.5 * h));
     cur.data.swap(next.data);
     st.time += h;
     ++st.iterations;
@@ -242,7 +255,8 @@ Image diffuse(const Image& in, const DiffusionSchedule& s, const Context& ctx, D
     case 6: return run_weickert<6>(in, s, ctx, stats);
     default: break;
   }
-  throw Error("Weickert exponent m = " + std::to_string(s.m) + " is outside 1..6", "m = 4 is Weickert's recommendation");
+  throw Error("Weickert exponent m = " + std::to_string(s.m) + " is outside 1..6",
+              "m = 4 is Weickert's recommendation, m = 1 the measured best on MR (bench/RESULTS.md)");
 }
 
 }  // namespace mf::nodes::denoise

@@ -1,6 +1,8 @@
 // The explicit anisotropic diffusion scheme shared by denoise.anisotropic_diffusion, denoise.perona_malik
 // and the parameter optimiser: div(g(|grad G_sigma * I|) grad I) with dynamic lambda and sigma (thesis 3.2).
 #pragma once
+#include <string>
+
 #include "framework/context.h"
 #include "nodes/types/image.h"
 
@@ -12,6 +14,20 @@ enum class Diffusivity {
   perona_malik_rational,  ///< 1 / (1 + (s/lambda)^2) (thesis eq. 3.4)
 };
 
+/// How one time step is taken.
+enum class Scheme {
+  explicit_euler,  ///< forward Euler; dt at most the stable limit (1/4 mm^2 in 2D, 1/6 in 3D at 1 mm)
+  aos,             ///< additive operator splitting (Weickert, ter Haar Romeny & Viergever 1998): semi-implicit,
+                   ///< unconditionally stable and monotone, so a few large steps cover the whole schedule
+};
+
+/// The scheme of a node's `scheme` param ("aos" | "explicit").
+inline Scheme scheme_named(const std::string& name) { return name == "explicit" ? Scheme::explicit_euler : Scheme::aos; }
+
+/// AOS's default step, mm^2: six steps reach t = 30 (lambda down to 5%), as the thesis's scheme converged
+/// "within 5 iterations" (Fig. 3.2b). Chosen on colin27 (bench/RESULTS.md: dt 0.25..10 compared).
+inline constexpr double kAosDefaultStep = 5.0;
+
 /// Every knob of one diffusion run. Times are in mm^2 (the diffusion equation with gradients in 1/mm), so
 /// on a 1 mm grid one unit of time is one unit of the thesis's pixel time.
 struct DiffusionSchedule {
@@ -20,8 +36,9 @@ struct DiffusionSchedule {
   double sigma0_mm = 1.0;  ///< Catte regularisation (Gaussian sd) at t = 0; 0 = none
   double alpha = 10.0;     ///< lambda = lambda0 exp(-t/alpha) (thesis eq. 3.7); <= 0 keeps lambda constant
   double beta = 10.0;      ///< sigma = max(0, sigma0 (1 - t/beta)) (eqs. 3.8-3.9); <= 0 keeps sigma constant
-  int m = 4;               ///< Weickert exponent
-  double dt = 0.0;         ///< time step, mm^2; 0 = the stable limit of the explicit scheme
+  int m = 1;               ///< Weickert's m: g falls off as exp(-C_m (lambda/s)^(2m)) (his advice: 4)
+  Scheme scheme = Scheme::explicit_euler;
+  double dt = 0.0;         ///< time step, mm^2; 0 = the scheme's default (explicit: stable limit; AOS: kAosDefaultStep)
   double max_time = 30.0;  ///< stop at this diffusion time, mm^2 (3 alpha: lambda is down to 5%)
   int max_iterations = 2000;
   /// Convergence: stop once the mean |dI/dt| falls below tolerance * mean |I0|; 0 = run to max_time.
@@ -34,16 +51,16 @@ struct DiffusionStats {
   bool converged = false;
 };
 
-/// Runs the explicit scheme on a 2D (dims[2] == 1) or 3D image: face conductances are the mean of the two
-/// voxels' g, borders have no flux, and dt <= stable_time_step keeps the maximum principle (no overshoot).
-/// Parallel over rows; the result does not depend on the thread count.
+/// Runs the scheme on a 2D (dims[2] == 1) or 3D image: face conductances are the mean of the two voxels' g,
+/// borders have no flux. Both schemes keep the maximum principle (explicit: for dt <= stable_time_step) and
+/// the mean. Parallel over rows or lines; the result does not depend on the thread count.
 Image diffuse(const Image& in, const DiffusionSchedule& schedule, const Context& ctx, DiffusionStats* stats = nullptr);
 
 /// 1 / (2 sum_a 1/h_a^2) over the axes with more than one voxel: 1/4 in 2D and 1/6 in 3D at 1 mm.
 double stable_time_step(const Grid& grid);
 
 /// Weickert's C_m, the root of exp(C) = 1 + 2mC, which puts the flux maximum of s g(s) at s = lambda
-/// (C_2 = 2.33666, C_3 = 2.91830, C_4 = 3.31488).
+/// (C_1 = 1.25643, C_2 = 2.33666, C_3 = 2.91830, C_4 = 3.31488).
 double weickert_constant(int m);
 
 /// g(s) for one gradient magnitude (reference form for tests and docs; the scheme uses a vectorised copy).

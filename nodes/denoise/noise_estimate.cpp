@@ -1,5 +1,6 @@
 #include "nodes/denoise/noise_estimate.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -83,28 +84,51 @@ NoiseEstimateOut noise_estimate_run(const NoiseEstimateIn& in, const NoiseEstima
                 "resample it onto the image grid");
   const bool by_mask = static_cast<bool>(in.mask);
   const float cls = static_cast<float>(p.background_class);
+  // With labels the background is classes background_class..top. It starts as the one class; when FCM has
+  // split the air between two close classes (icbm152 at sigma 25: centres 30.2 and 31.8, interleaved voxel
+  // by voxel), no window is mostly the first, so the next class joins until the background is big enough.
+  float top = cls, max_label = cls;
+  if (!by_mask)
+    for (float l : sel->data) max_label = std::max(max_label, l);
+  auto is_background_label = [&](float l) { return l >= cls && l <= top; };
   std::vector<float> majority;
-  if (!by_mask && p.background_radius_vox > 0) {
+  auto select = [&] {
+    if (by_mask || p.background_radius_vox <= 0) return;
     std::vector<float> is_bg(sel->data.size());
-    for (std::size_t v = 0; v < is_bg.size(); ++v) is_bg[v] = sel->data[v] == cls ? 1.0f : 0.0f;
+    for (std::size_t v = 0; v < is_bg.size(); ++v) is_bg[v] = is_background_label(sel->data[v]) ? 1.0f : 0.0f;
     majority = box_mean(is_bg, img.grid.dims, p.background_radius_vox);
-  }
+  };
+  auto in_background = [&](std::int64_t v) {
+    return by_mask ? sel->data[v] > 0.5f : majority.empty() ? is_background_label(sel->data[v]) : majority[v] >= kMajority;
+  };
   enum { kN, kSum, kSum2, kZeros, kWidth };
-  const auto s = ordered_sums(static_cast<std::int64_t>(img.data.size()), 1 << 16, kWidth,
-                              [&](std::int64_t lo, std::int64_t hi, double* o) {
-                                for (std::int64_t v = lo; v < hi; ++v) {
-                                  const bool bg = by_mask             ? sel->data[v] > 0.5f
-                                                  : majority.empty() ? sel->data[v] == cls
-                                                                     : majority[v] >= kMajority;
-                                  if (!bg) continue;
-                                  const double x = img.data[v];
-                                  o[kN] += 1;
-                                  o[kSum] += x;
-                                  o[kSum2] += x * x;
-                                  o[kZeros] += x == 0.0 ? 1 : 0;
-                                }
-                              });
-  const std::string where = by_mask ? "the background mask" : "background class " + std::to_string(p.background_class);
+  auto sums = [&] {
+    return ordered_sums(static_cast<std::int64_t>(img.data.size()), 1 << 16, kWidth,
+                        [&](std::int64_t lo, std::int64_t hi, double* o) {
+                          for (std::int64_t v = lo; v < hi; ++v) {
+                            if (!in_background(v)) continue;
+                            const double x = img.data[v];
+                            o[kN] += 1;
+                            o[kSum] += x;
+                            o[kSum2] += x * x;
+                            o[kZeros] += x == 0.0 ? 1 : 0;
+                          }
+                        });
+  };
+  select();
+  auto s = sums();
+  while (!by_mask && s[kN] < kMinBackgroundVoxels && top < max_label) {
+    top += 1;
+    select();
+    s = sums();
+  }
+  const std::string classes = top > cls ? "classes " + std::to_string(p.background_class) + ".." +
+                                              std::to_string(static_cast<int>(top))
+                                        : "class " + std::to_string(p.background_class);
+  const std::string where = by_mask ? "the background mask" : "background " + classes;
+  if (top > cls)
+    ctx.log("background class " + std::to_string(p.background_class) + " alone is too small; FCM split the air, so " +
+            "the background is " + classes);
   auto count = static_cast<std::int64_t>(s[kN]);
   if (count < kMinBackgroundVoxels)
     throw Error(where + " has " + std::to_string(count) + " voxels, too few to estimate the noise",

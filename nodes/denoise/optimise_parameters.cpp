@@ -81,6 +81,7 @@ OptimiseParametersOut optimise_parameters_run(const OptimiseParametersIn& in, co
   base.alpha = p.alpha;
   base.beta = p.beta;
   base.m = p.m;
+  base.scheme = scheme_named(p.scheme);
   base.dt = p.dt;
   base.max_time = p.max_time;
   base.tolerance = p.tolerance;
@@ -150,7 +151,7 @@ OptimiseParametersOut optimise_parameters_run(const OptimiseParametersIn& in, co
 }
 
 NodeType optimise_parameters_node() {
-  return NodeSpec<OptimiseParametersIn, OptimiseParametersOut, OptimiseParametersParams>("denoise.optimise_parameters", 1)
+  return NodeSpec<OptimiseParametersIn, OptimiseParametersOut, OptimiseParametersParams>("denoise.optimise_parameters", 2)
       .doc("Finds the anisotropic diffusion's (lambda0, sigma0) minimising MSE(bias_correct(diffuse(noisy)), truth) "
            "(thesis 3.3.4, eq. 3.17): a grid_points^2 grid (lambda0 log-spaced in multiples of noise_sigma, sigma0 "
            "linear), evaluated in parallel, then Nelder-Mead from the best grid point. By default it works on the "
@@ -177,7 +178,8 @@ NodeType optimise_parameters_node() {
       .param("alpha", &OptimiseParametersParams::alpha, "mm^2", in_range(0.0, 1e6), "lambda decay time")
       .param("beta", &OptimiseParametersParams::beta, "mm^2", in_range(0.0, 1e6), "sigma ramp length")
       .param("m", &OptimiseParametersParams::m, "", in_range(1, 6), "Weickert exponent")
-      .param("dt", &OptimiseParametersParams::dt, "mm^2", at_least(0.0), "time step; 0 = stable limit")
+      .choice("scheme", &OptimiseParametersParams::scheme, {"aos", "explicit"}, "time stepping of the diffusion")
+      .param("dt", &OptimiseParametersParams::dt, "mm^2", at_least(0.0), "time step; 0 = the scheme's default")
       .param("max_time", &OptimiseParametersParams::max_time, "mm^2", in_range(0.0, 1e6), "diffusion time cap")
       .param("tolerance", &OptimiseParametersParams::tolerance, "", in_range(0.0, 1.0), "diffusion convergence")
       .check([](const OptimiseParametersParams& p) -> std::pair<std::string, std::string> {

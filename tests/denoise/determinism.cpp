@@ -17,7 +17,7 @@ using namespace mf::nodes::denoise;
 namespace {
 
 struct Outputs {
-  std::vector<float> diffused, labels, nlm, median;
+  std::vector<float> diffused, diffused_aos, labels, nlm, median;
   std::vector<double> centres;
 };
 
@@ -28,6 +28,8 @@ Outputs run_all(int threads) {
   DiffusionSchedule s;
   s.lambda0 = 5;
   o.diffused = diffuse(noisy, s, null_context()).data;
+  s.scheme = Scheme::aos;
+  o.diffused_aos = diffuse(noisy, s, null_context()).data;
   const FcmResult f = fcm_s(noisy, spread_prototypes(noisy, 4), {}, null_context());
   o.labels = f.labels.data;
   o.centres = f.centres;
@@ -45,6 +47,7 @@ Outputs run_all(int threads) {
 TEST_CASE("diffusion, fcm, nlm and the median give identical results on 1 and 2 threads", "[determinism]") {
   const Outputs one = run_all(1), two = run_all(2);
   CHECK(one.diffused == two.diffused);
+  CHECK(one.diffused_aos == two.diffused_aos);
   CHECK(one.labels == two.labels);
   CHECK(one.centres == two.centres);
   CHECK(one.nlm == two.nlm);

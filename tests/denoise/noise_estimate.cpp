@@ -101,3 +101,17 @@ TEST_CASE("a zero-filled background can fall back to the tissue's local variance
   CHECK(*out->get("zero_filled") == 1);
   CHECK(*out->get("sigma") == Approx(6.0).epsilon(0.1));
 }
+
+TEST_CASE("air that FCM split between two interleaved classes is still found", "[noise]") {
+  // As FCM does on icbm152 at sigma 25: the air's voxels alternate between labels 0 and 1, so no 5^d window
+  // is mostly class 0; the background grows to classes 0..1.
+  const Image clean = test::class_phantom(96, false, 100, 150, 200);
+  const double sigma = 25;
+  auto noisy = std::make_shared<Image>(add_rician_noise(clean, sigma, 11));
+  auto labels = std::make_shared<Image>(clean.grid);
+  for (std::size_t v = 0; v < clean.data.size(); ++v)
+    labels->data[v] = clean.data[v] > 0 ? 2.0f : static_cast<float>(v % 2);
+  const auto noise = noise_estimate_run({noisy, labels, nullptr}, {}, null_context()).noise;
+  CHECK(*noise->get("sigma") == Approx(sigma).epsilon(0.03));
+  CHECK(*noise->get("background_voxels") > 1000);
+}

@@ -55,6 +55,7 @@ TEST_CASE("the optimiser finds the known optimum of a synthetic case", "[optimis
   for (int i = 0; i <= 24; ++i)
     for (int j = 0; j <= 12; ++j) {
       DiffusionSchedule s;
+      s.scheme = Scheme::aos;  // the optimiser's default
       s.lambda0 = sigma * 0.03 * std::pow(100.0, i / 24.0);  // the optimiser's default search range
       s.sigma0_mm = 4.0 * j / 12;
       best = std::min(best, test::mse(bias_correct(diffuse(noisy, s, null_context()), sigma), truth));
@@ -68,6 +69,7 @@ TEST_CASE("the optimiser finds the known optimum of a synthetic case", "[optimis
   CHECK(*out->get("improved") == 1);
   // The reported MSE is the MSE of the reported parameters.
   DiffusionSchedule s;
+  s.scheme = Scheme::aos;
   s.lambda0 = *out->get("lambda0");
   s.sigma0_mm = *out->get("sigma0");
   CHECK(test::mse(bias_correct(diffuse(noisy, s, null_context()), sigma), truth) == Approx(*out->get("mse")).epsilon(1e-6));
@@ -85,6 +87,7 @@ TEST_CASE("with median_threshold the optimiser scores the median-filtered chain 
   const auto out = optimise_parameters_run({std::make_shared<Image>(noisy), std::make_shared<Image>(truth)}, p,
                                            null_context()).params;
   DiffusionSchedule s;
+  s.scheme = Scheme::aos;
   s.lambda0 = *out->get("lambda0");
   s.sigma0_mm = *out->get("sigma0");
   const Image chain = nodes::filter::median3(bias_correct(diffuse(noisy, s, null_context()), sigma));
