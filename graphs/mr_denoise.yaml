@@ -6,11 +6,17 @@ doc: >
   Weickert diffusion are optimised; the noisy image is then diffused with them, bias-corrected, and
   median-filtered when sigma > 5. Nothing in it is tuned to one image (the FCM prototypes are spread over
   the image's own intensity range), so it runs unchanged on any T1 volume or slice; images whose
-  background was zeroed (masked, skull-stripped) get their noise level from the tissue instead. Two
-  departures from the thesis, both measured in bench/RESULTS.md: the optimiser scores the whole chain
-  including the median (median_threshold: 5), and a volume is optimised on a centred 48^3 sub-volume
-  rather than one axial slice, because parameters tuned in 2D under-smooth in 3D (a 2D input is
-  optimised whole). The chosen sigma, lambda0 and sigma0 are in the report.
+  background was zeroed (masked, skull-stripped) get their noise level from the tissue instead. Three
+  departures from the thesis, all measured in bench/RESULTS.md: the diffusion takes semi-implicit AOS
+  steps of 5 mm^2 with Weickert's m = 1 and a constant Catte sigma (node defaults: 3x faster than
+  explicit steps, and a lower MSE; --set ad.scheme=explicit --set ad.m=4 --set ad.beta=10, and the same
+  on opt, give the thesis's filter); the optimiser scores the whole chain including the median
+  (median_threshold: 5); and a volume is optimised on a centred 48^3 sub-volume rather than one axial
+  slice, because parameters tuned in 2D under-smooth in 3D (a 2D input is optimised whole). The chosen
+  sigma, lambda0 and sigma0 are in the report. Known limit: the thesis's 3^d median assumes ~1 mm voxels;
+  on coarser ones it removes anatomy (icbm152 at 1.6 mm: the median alone costs MSE 57 on the noise-free
+  image, against 10 for colin27 at 1 mm), so for such images turn it off with
+  --set median.threshold=1000 --set opt.median_threshold=0.
 inputs:
   noisy: {type: image, doc: "T1-weighted magnitude MR image (2D slice or 3D volume) with Rician noise",
           default: ../../shared/data/mr/colin27_t1.nii.gz}

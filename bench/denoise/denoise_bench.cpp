@@ -2,10 +2,10 @@
 // slice and volume; every denoiser's MSE, SSIM, QILV and run time, with the oracle AD as a reference.
 //
 //   bench_denoise [--input PATH] [--cases 2d,3d] [--sigmas 5,10,15,20,25] [--methods all|a,b,..]
-//                 [--csv FILE] [--oracle-subvolume 64] [--region subvolume|axial_slice|all]
+//                 [--csv FILE] [--oracle-subvolume 0] [--region subvolume|axial_slice|all]
 //                 [--subvolume 48] [--grid 5] [--thesis-objective]
-//                 [--small-nlm-3d] [--scheme aos|explicit] [--m 4] [--dt 0] [--alpha 10] [--beta 10]   (the diffusion
-//                 schedule; --alpha sets beta too, a later --beta overrides it)
+//                 [--small-nlm-3d] [--scheme aos|explicit] [--m 1] [--dt 0] [--alpha 10] [--beta 0]   (the diffusion
+//                 schedule of aadm and oracle; node defaults unless given)
 // The defaults of the automatic chain (aadm) are those of graphs/mr_denoise.yaml; --thesis-objective scores
 // the optimiser on AD + bias correction only (thesis eq. 3.17) instead of the whole chain with its median,
 // --region axial_slice optimises on the middle axial slice as the thesis did.
@@ -46,13 +46,13 @@ struct Options {
   std::vector<double> sigmas{5, 10, 15, 20, 25};
   std::vector<std::string> methods{"noisy", "aadm", "oracle", "gaussian", "adpm", "adbl", "lmmse", "nlm", "unlm"};
   std::string csv;
-  int oracle_subvolume = 64;
+  int oracle_subvolume = 0;  // 3D oracle on a centred cube of this edge; 0 = the whole volume (~1 min a sigma)
   // The automatic chain's settings, as in graphs/mr_denoise.yaml.
   std::string region = "subvolume";
   bool median_in_objective = true;
   int subvolume = 48;
   int grid = 5;
-  // The diffusion schedule of aadm and oracle (node defaults unless given): --scheme, --m, --dt, --alpha.
+  // The diffusion schedule of aadm and oracle (node defaults unless given): --scheme, --m, --dt, --alpha, --beta.
   denoise::AnisotropicDiffusionParams ad;
   bool small_nlm_3d = false;  // --small-nlm-3d: 7^3 search / 3^3 patch in 3D instead of the 11^3 / 5^3
 };
@@ -153,7 +153,7 @@ Options parse(int argc, char** argv) {
     else if (a == "--scheme") o.ad.scheme = next();
     else if (a == "--m") o.ad.m = std::stoi(next());
     else if (a == "--dt") o.ad.dt = std::stod(next());
-    else if (a == "--alpha") o.ad.alpha = o.ad.beta = std::stod(next());
+    else if (a == "--alpha") o.ad.alpha = std::stod(next());
     else if (a == "--beta") o.ad.beta = std::stod(next());
     else throw std::runtime_error("unknown option " + a);
   }
@@ -210,7 +210,7 @@ int main(int argc, char** argv) try {
         const auto t = std::chrono::steady_clock::now();
         denoise::OptimiseParametersParams op;
         op.noise_sigma = sigma_est > 0 ? sigma_est : sigma;
-        op.region = cs.name == "3d" ? "subvolume" : "all";
+        op.region = cs.name == "3d" && o.oracle_subvolume > 0 ? "subvolume" : "all";
         op.subvolume_vox = o.oracle_subvolume;
         op.median_threshold = o.median_in_objective ? 5 : 0;
         copy_schedule(o, op);
@@ -219,7 +219,7 @@ int main(int argc, char** argv) try {
         const Image out = diffuse_and_finish(o, noisy, *p->get("lambda0"), *p->get("sigma0"), op.noise_sigma);
         char note[160];
         std::snprintf(note, sizeof note, "lambda0 %.3f sigma0 %.3f (optimised on %s)", *p->get("lambda0"),
-                      *p->get("sigma0"), op.region.c_str());
+                      *p->get("sigma0"), op.region == "all" ? "the whole image" : "a centred sub-volume");
         report("oracle", out, seconds_since(t), note);
       };
       auto simple = [&](const std::string& name, const std::function<std::shared_ptr<const Image>()>& f,

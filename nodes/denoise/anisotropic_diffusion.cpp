@@ -32,14 +32,17 @@ NodeType anisotropic_diffusion_node() {
   return NodeSpec<AnisotropicDiffusionIn, AnisotropicDiffusionOut, AnisotropicDiffusionParams>(
              "denoise.anisotropic_diffusion", 2)
       .doc("dI/dt = div(g(|grad G_sigma * I|) grad I) (Catte et al. 1992; thesis eq. 3.5) with Weickert's "
-           "diffusivity g(s) = 1 - exp(-C_m / (s/lambda)^(2m)), C_m the root of exp(C) = 1 + 2mC, which makes lambda "
-           "the flux maximum (Weickert 1998; the thesis writes the exponent as m, eq. 3.6, and cites Weickert's m = 4, "
-           "C_4 = 3.31488). The default m = 1 (C_1 = 1.25643) gave the lowest MSE of m = 1, 2, 4 on colin27 at every "
-           "sigma and on the held-out icbm152 in 2D (3D: within 1%) (bench/RESULTS.md); m = 4 is one param away. lambda = lambda0 exp(-t/alpha) and sigma = max(0, sigma0 (1 - t/beta)) (eqs. 3.7-3.9). "
-           "scheme aos (default): semi-implicit additive operator splitting, stable for any step, dt 5 mm^2 by "
-           "default (six steps to t = 30; the thesis's scheme converged within 5 iterations); explicit: forward "
-           "Euler at the stable step. No flux across the border; runs until the mean change rate falls below "
-           "tolerance or max_time. The output is still Rician-biased: follow it with denoise.bias_correct.")
+           "diffusivity g(s) = 1 - exp(-C_m / (s/lambda)^(2m)), C_m the root of exp(C) = 1 + 2mC so that lambda is "
+           "the flux maximum (Weickert 1998; the thesis writes the exponent as m, eq. 3.6, and cites his m = 4, "
+           "C_4 = 3.31488), lambda = lambda0 exp(-t/alpha) and sigma = max(0, sigma0 (1 - t/beta)) (eqs. 3.7-3.9). "
+           "scheme aos: semi-implicit additive operator splitting, stable for any step (dt 0 = 5 mm^2, six steps "
+           "to t = 30; the thesis's scheme converged within 5 iterations); explicit: forward Euler at the stable "
+           "step. No flux across the border; runs until the mean change rate falls below tolerance or max_time. "
+           "Defaults differ from the thesis where measurement said so (bench/RESULTS.md, colin27 and the held-out "
+           "icbm152): aos instead of explicit (3x faster, lower MSE), m = 1 instead of 4 and beta = 0 (sigma kept "
+           "at sigma0) instead of 10 (each lower MSE at nearly every sigma); the thesis's setting is "
+           "scheme: explicit, m: 4, beta: 10. The output is still Rician-biased: follow it with "
+           "denoise.bias_correct.")
       .input("image", &AnisotropicDiffusionIn::image, "noisy image, 2D or 3D")
       .output("denoised", &AnisotropicDiffusionOut::denoised, "diffused image on the input grid")
       .param("lambda0", &AnisotropicDiffusionParams::lambda0, "intensity/mm", in_range(1e-6, 1e9),
@@ -47,8 +50,8 @@ NodeType anisotropic_diffusion_node() {
       .param("sigma0_mm", &AnisotropicDiffusionParams::sigma0_mm, "mm", in_range(0.0, 50.0),
              "initial Gaussian regularisation sd")
       .param("alpha", &AnisotropicDiffusionParams::alpha, "mm^2", in_range(0.0, 1e6), "lambda decay time; 0 = constant")
-      .param("beta", &AnisotropicDiffusionParams::beta, "mm^2", in_range(0.0, 1e6), "sigma ramp length; 0 = constant")
-      .param("m", &AnisotropicDiffusionParams::m, "", in_range(1, 6), "Weickert exponent: g ~ exp(-C_m (lambda/s)^(2m))")
+      .param("beta", &AnisotropicDiffusionParams::beta, "mm^2", in_range(0.0, 1e6), "sigma ramp length; 0 = constant sigma0 (thesis: 10)")
+      .param("m", &AnisotropicDiffusionParams::m, "", in_range(1, 6), "Weickert exponent: g ~ exp(-C_m (lambda/s)^(2m)) (thesis: 4)")
       .choice("scheme", &AnisotropicDiffusionParams::scheme, {"aos", "explicit"},
               "time stepping: semi-implicit AOS (any step) or explicit Euler (at most the stable step)")
       .param("dt", &AnisotropicDiffusionParams::dt, "mm^2", at_least(0.0),

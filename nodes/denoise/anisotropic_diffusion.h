@@ -14,8 +14,8 @@ struct AnisotropicDiffusionParams {
   double lambda0 = 10.0;    ///< intensity/mm
   double sigma0_mm = 1.0;
   double alpha = 10.0;      ///< mm^2
-  double beta = 10.0;       ///< mm^2
-  int m = 1;                ///< Weickert exponent (g ~ exp(-C_m (lambda/s)^(2m))); 1: see the node doc
+  double beta = 0.0;        ///< mm^2; 0 = sigma stays sigma0 (thesis: 10)
+  int m = 1;                ///< Weickert exponent (g ~ exp(-C_m (lambda/s)^(2m))); thesis: 4
   std::string scheme = "aos";  ///< aos | explicit
   double dt = 0.0;          ///< mm^2, 0 = the scheme's default
   double max_time = 30.0;   ///< mm^2

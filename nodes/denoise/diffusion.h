@@ -35,7 +35,7 @@ struct DiffusionSchedule {
   double lambda0 = 10.0;   ///< contrast parameter at t = 0, intensity/mm
   double sigma0_mm = 1.0;  ///< Catte regularisation (Gaussian sd) at t = 0; 0 = none
   double alpha = 10.0;     ///< lambda = lambda0 exp(-t/alpha) (thesis eq. 3.7); <= 0 keeps lambda constant
-  double beta = 10.0;      ///< sigma = max(0, sigma0 (1 - t/beta)) (eqs. 3.8-3.9); <= 0 keeps sigma constant
+  double beta = 0.0;       ///< sigma = max(0, sigma0 (1 - t/beta)) (eqs. 3.8-3.9; thesis 10); <= 0 keeps sigma0
   int m = 1;               ///< Weickert's m: g falls off as exp(-C_m (lambda/s)^(2m)) (his advice: 4)
   Scheme scheme = Scheme::explicit_euler;
   double dt = 0.0;         ///< time step, mm^2; 0 = the scheme's default (explicit: stable limit; AOS: kAosDefaultStep)

@@ -176,7 +176,7 @@ NodeType optimise_parameters_node() {
       .param("median_threshold", &OptimiseParametersParams::median_threshold, "intensity", any_value(),
              "include the final 3^d median in the score when noise_sigma exceeds it; <= 0 = never (thesis)")
       .param("alpha", &OptimiseParametersParams::alpha, "mm^2", in_range(0.0, 1e6), "lambda decay time")
-      .param("beta", &OptimiseParametersParams::beta, "mm^2", in_range(0.0, 1e6), "sigma ramp length")
+      .param("beta", &OptimiseParametersParams::beta, "mm^2", in_range(0.0, 1e6), "sigma ramp length; 0 = constant")
       .param("m", &OptimiseParametersParams::m, "", in_range(1, 6), "Weickert exponent")
       .choice("scheme", &OptimiseParametersParams::scheme, {"aos", "explicit"}, "time stepping of the diffusion")
       .param("dt", &OptimiseParametersParams::dt, "mm^2", at_least(0.0), "time step; 0 = the scheme's default")

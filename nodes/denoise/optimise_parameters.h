@@ -26,7 +26,7 @@ struct OptimiseParametersParams {
   /// median_threshold (as filter.median does in the graph); <= 0 never (the thesis's objective, eq. 3.17).
   double median_threshold = 0.0;
   // The diffusion schedule: keep these equal to the denoise.anisotropic_diffusion node's.
-  double alpha = 10.0, beta = 10.0;
+  double alpha = 10.0, beta = 0.0;
   int m = 1;
   std::string scheme = "aos";
   double dt = 0.0, max_time = 30.0, tolerance = 1e-4;

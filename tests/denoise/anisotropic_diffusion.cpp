@@ -69,7 +69,8 @@ TEST_CASE("anisotropic diffusion reduces the mse of a noisy phantom in 2D and 3D
       AnisotropicDiffusionParams p;
       p.lambda0 = 10;
       p.sigma0_mm = 1;
-      p.m = 4;  // Weickert's choice, for which this lambda0 suits sigma 10 (m = 1 wants ~ sigma / 5)
+      p.m = 4;  // the thesis's schedule (m 4, beta 10), for which this lambda0 suits sigma 10
+      p.beta = 10;
       p.scheme = scheme;
       const auto out = anisotropic_diffusion_run({std::make_shared<Image>(noisy)}, p, null_context()).denoised;
       const Image corrected = bias_correct(*out, 10);
