@@ -11,7 +11,8 @@ doc: >
   steps of 5 mm^2 with Weickert's m = 1 and a constant Catte sigma (node defaults: 3x faster than
   explicit steps, and a lower MSE; --set ad.scheme=explicit --set ad.m=4 --set ad.beta=10, and the same
   on opt, give the thesis's filter); the optimiser scores the whole chain including the median
-  (median_threshold: 5); and a volume is optimised on a centred 48^3 sub-volume rather than one axial
+  (median_threshold: 5; the diffusion alone when, near the threshold, the median cannot beat no
+  filtering on the model); and a volume is optimised on a centred 48^3 sub-volume rather than one axial
   slice, because parameters tuned in 2D under-smooth in 3D (a 2D input is optimised whole). The chosen
   sigma, lambda0 and sigma0 are in the report. Known limit: the thesis's 3^d median assumes ~1 mm voxels;
   on coarser ones it removes anatomy (icbm152 at 1.6 mm: the median alone costs MSE 57 on the noise-free

@@ -88,43 +88,59 @@ OptimiseParametersOut optimise_parameters_run(const OptimiseParametersIn& in, co
   // Search coordinates: x0 = ln(lambda0 / noise_sigma), x1 = sigma0 in mm.
   const std::vector<double> lower{std::log(p.lambda0_per_sigma[0]), p.sigma0_range_mm[0]};
   const std::vector<double> upper{std::log(p.lambda0_per_sigma[1]), p.sigma0_range_mm[1]};
-  const bool with_median = p.median_threshold > 0 && p.noise_sigma > p.median_threshold;
-  auto cost = [&](const std::vector<double>& x) {
-    DiffusionSchedule s = base;
-    s.lambda0 = p.noise_sigma * std::exp(x[0]);
-    s.sigma0_mm = x[1];
-    const Image corrected = bias_correct(diffuse(noisy, s, null_context()), p.noise_sigma);
-    return mse(with_median ? filter::median3(corrected) : corrected, truth);
-  };
-
   const double mse_start = mse(bias_correct(noisy, p.noise_sigma), truth);
   const int g = p.grid_points;
-  std::vector<std::vector<double>> points;
-  for (int i = 0; i < g; ++i)
-    for (int j = 0; j < g; ++j) {
-      const double fi = g == 1 ? 0.5 : double(i) / (g - 1), fj = g == 1 ? 0.5 : double(j) / (g - 1);
-      points.push_back({lower[0] + fi * (upper[0] - lower[0]), lower[1] + fj * (upper[1] - lower[1])});
-    }
-  std::vector<double> values(points.size());
-  parallel_for(0, static_cast<std::int64_t>(points.size()), 1, [&](std::int64_t lo, std::int64_t hi) {
-    for (std::int64_t i = lo; i < hi; ++i) values[i] = cost(points[i]);
-  });
-  ctx.progress(0.5);
-  ctx.check_cancelled();
-  const auto best_grid = static_cast<std::size_t>(std::min_element(values.begin(), values.end()) - values.begin());
   const std::vector<double> step{(upper[0] - lower[0]) / std::max(g - 1, 1), (upper[1] - lower[1]) / std::max(g - 1, 1)};
-  int evaluations = static_cast<int>(points.size());
-  auto counted = [&](const std::vector<double>& x) {
+  int evaluations = 0;
+  // The grid, then Nelder-Mead from its best point, on the chain with or without the final median.
+  auto search = [&](bool with_median, double progress_from, double progress_to) {
+    auto cost = [&](const std::vector<double>& x) {
+      DiffusionSchedule s = base;
+      s.lambda0 = p.noise_sigma * std::exp(x[0]);
+      s.sigma0_mm = x[1];
+      const Image corrected = bias_correct(diffuse(noisy, s, null_context()), p.noise_sigma);
+      return mse(with_median ? filter::median3(corrected) : corrected, truth);
+    };
+    std::vector<std::vector<double>> points;
+    for (int i = 0; i < g; ++i)
+      for (int j = 0; j < g; ++j) {
+        const double fi = g == 1 ? 0.5 : double(i) / (g - 1), fj = g == 1 ? 0.5 : double(j) / (g - 1);
+        points.push_back({lower[0] + fi * (upper[0] - lower[0]), lower[1] + fj * (upper[1] - lower[1])});
+      }
+    std::vector<double> values(points.size());
+    parallel_for(0, static_cast<std::int64_t>(points.size()), 1, [&](std::int64_t lo, std::int64_t hi) {
+      for (std::int64_t i = lo; i < hi; ++i) values[i] = cost(points[i]);
+    });
+    const double mid = 0.5 * (progress_from + progress_to);
+    ctx.progress(mid);
     ctx.check_cancelled();
-    ctx.progress(0.5 + 0.5 * std::min(1.0, double(evaluations++ - int(points.size())) / std::max(p.max_evaluations, 1)));
-    return cost(x);
+    const auto best = static_cast<std::size_t>(std::min_element(values.begin(), values.end()) - values.begin());
+    evaluations += static_cast<int>(points.size());
+    int local = 0;
+    auto counted = [&](const std::vector<double>& x) {
+      ctx.check_cancelled();
+      ++evaluations;
+      ctx.progress(mid + (progress_to - mid) * std::min(1.0, double(local++) / std::max(p.max_evaluations, 1)));
+      return cost(x);
+    };
+    NelderMeadResult nm{points[best], values[best], 0, true};
+    if (p.max_evaluations > 0)
+      nm = nelder_mead(counted, points[best], step, lower, upper, p.max_evaluations, 1e-4 * values[best], 1e-2);
+    if (nm.f > values[best]) nm.x = points[best], nm.f = values[best];
+    return nm;
   };
-  NelderMeadResult nm{points[best_grid], values[best_grid], 0, true};
-  if (p.max_evaluations > 0)
-    nm = nelder_mead(counted, points[best_grid], step, lower, upper, p.max_evaluations, 1e-4 * values[best_grid],
-                     1e-2);
-  if (nm.f > values[best_grid]) nm.x = points[best_grid], nm.f = values[best_grid];
 
+  bool median_scored = p.median_threshold > 0 && p.noise_sigma > p.median_threshold;
+  NelderMeadResult nm = search(median_scored, 0.0, median_scored ? 0.5 : 1.0);
+  if (median_scored && !(nm.f < mse_start)) {
+    // On the synthetic model the median alone costs more than any diffusion before it removes (it happens
+    // near the threshold, where little noise is left to remove), so the score no longer ranks (lambda0,
+    // sigma0): rank them by the diffusion alone, the thesis's objective, as the median is still applied.
+    ctx.log("the chain with its median cannot beat the unfiltered model (MSE " + fmt(nm.f) + " vs " + fmt(mse_start) +
+            "); optimising the diffusion without the median instead");
+    median_scored = false;
+    nm = search(false, 0.5, 1.0);
+  }
   const double lambda0 = p.noise_sigma * std::exp(nm.x[0]), sigma0 = nm.x[1];
   const bool improved = nm.f < mse_start;
   const bool on_boundary = std::abs(nm.x[0] - lower[0]) < 1e-3 || std::abs(nm.x[0] - upper[0]) < 1e-3 ||
@@ -146,6 +162,7 @@ OptimiseParametersOut optimise_parameters_run(const OptimiseParametersIn& in, co
       .set("mse_start", mse_start, "intensity^2")
       .set("evaluations", evaluations)
       .set("improved", improved ? 1.0 : 0.0)
+      .set("median_scored", median_scored ? 1.0 : 0.0)
       .set("on_boundary", on_boundary ? 1.0 : 0.0);
   return {out};
 }
@@ -156,11 +173,13 @@ NodeType optimise_parameters_node() {
            "(thesis 3.3.4, eq. 3.17): a grid_points^2 grid (lambda0 log-spaced in multiples of noise_sigma, sigma0 "
            "linear), evaluated in parallel, then Nelder-Mead from the best grid point. By default it works on the "
            "middle axial slice of a 3D volume, as the thesis did. Reports when it cannot beat the unfiltered image "
-           "or its optimum is on the edge of the range. The schedule params must match the diffusion node's.")
+           "or its optimum is on the edge of the range. With median_threshold it scores the chain's output, median "
+           "included, and falls back to the diffusion alone when that cannot beat the unfiltered model. The "
+           "schedule params must match the diffusion node's.")
       .input("noisy", &OptimiseParametersIn::noisy, "synthetic noisy model (denoise.synthetic_model)")
       .input("truth", &OptimiseParametersIn::truth, "its noise-free image (the FCM pseudo ground truth)")
       .output("params", &OptimiseParametersOut::params,
-              "lambda0 (intensity/mm), sigma0 (mm), mse, mse_start, evaluations, improved, on_boundary")
+              "lambda0 (intensity/mm), sigma0 (mm), mse, mse_start, evaluations, improved, on_boundary, median_scored")
       .param("noise_sigma", &OptimiseParametersParams::noise_sigma, "intensity", at_least(0.0), "Rician noise sd")
       .param("lambda0_per_sigma", &OptimiseParametersParams::lambda0_per_sigma, "1/mm", in_range(1e-6, 1e6),
              "[lo, hi] search range of lambda0 / noise_sigma")

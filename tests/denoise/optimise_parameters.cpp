@@ -91,7 +91,38 @@ TEST_CASE("with median_threshold the optimiser scores the median-filtered chain 
   s.lambda0 = *out->get("lambda0");
   s.sigma0_mm = *out->get("sigma0");
   const Image chain = nodes::filter::median3(bias_correct(diffuse(noisy, s, null_context()), sigma));
+  CHECK(*out->get("median_scored") == 1);
   CHECK(test::mse(chain, truth) == Approx(*out->get("mse")).epsilon(1e-6));
+}
+
+TEST_CASE("when the median cannot beat no filtering, the optimiser scores the diffusion alone", "[optimise]") {
+  // One-voxel lines every 8 columns: a 3x3 median erases them, while diffusion along them and between them
+  // removes noise.
+  Image truth(test::grid_of(40, 40, 1));
+  for (std::int64_t j = 0; j < 40; ++j)
+    for (std::int64_t i = 0; i < 40; ++i) truth.data[truth.grid.index(i, j, 0)] = i % 8 == 1 ? 200.0f : 100.0f;
+  const double sigma = 12;
+  auto noisy = std::make_shared<Image>(add_rician_noise(truth, sigma, 33));
+  OptimiseParametersParams p;
+  p.noise_sigma = sigma;
+  p.grid_points = 4;
+  p.max_evaluations = 20;
+  p.median_threshold = 5;
+  RecordingContext ctx;
+  const auto out = optimise_parameters_run({noisy, std::make_shared<Image>(truth)}, p, ctx).params;
+  INFO("mse " << *out->get("mse") << " from " << *out->get("mse_start"));
+  CHECK(*out->get("median_scored") == 0);
+  CHECK(*out->get("improved") == 1);
+  bool said = false;
+  for (const auto& l : ctx.lines) said |= l.rfind("the chain with its median cannot beat the unfiltered model", 0) == 0;
+  CHECK(said);
+  // The reported MSE is that of the diffusion alone at the reported parameters.
+  DiffusionSchedule s;
+  s.scheme = Scheme::aos;
+  s.lambda0 = *out->get("lambda0");
+  s.sigma0_mm = *out->get("sigma0");
+  CHECK(test::mse(bias_correct(diffuse(*noisy, s, null_context()), sigma), truth) ==
+        Approx(*out->get("mse")).epsilon(1e-6));
 }
 
 TEST_CASE("an optimiser that cannot improve on the unfiltered image says so", "[optimise]") {
