@@ -1,4 +1,4 @@
-// The explicit anisotropic diffusion scheme shared by denoise.anisotropic_diffusion, denoise.perona_malik
+// The anisotropic diffusion schemes (explicit and AOS) shared by denoise.anisotropic_diffusion, denoise.perona_malik
 // and the parameter optimiser: div(g(|grad G_sigma * I|) grad I) with dynamic lambda and sigma (thesis 3.2).
 #pragma once
 #include <string>
@@ -25,7 +25,7 @@ enum class Scheme {
 inline Scheme scheme_named(const std::string& name) { return name == "explicit" ? Scheme::explicit_euler : Scheme::aos; }
 
 /// AOS's default step, mm^2: six steps reach t = 30 (lambda down to 5%), as the thesis's scheme converged
-/// "within 5 iterations" (Fig. 3.2b). Chosen on colin27 (bench/RESULTS.md: dt 0.25..10 compared).
+/// "within 5 iterations" (Fig. 3.2b). Chosen on colin27 (bench/RESULTS.md: dt 1..10 compared).
 inline constexpr double kAosDefaultStep = 5.0;
 
 /// Every knob of one diffusion run. Times are in mm^2 (the diffusion equation with gradients in 1/mm), so
@@ -37,7 +37,7 @@ struct DiffusionSchedule {
   double alpha = 10.0;     ///< lambda = lambda0 exp(-t/alpha) (thesis eq. 3.7); <= 0 keeps lambda constant
   double beta = 0.0;       ///< sigma = max(0, sigma0 (1 - t/beta)) (eqs. 3.8-3.9; thesis 10); <= 0 keeps sigma0
   int m = 1;               ///< Weickert's m: g falls off as exp(-C_m (lambda/s)^(2m)) (his advice: 4)
-  Scheme scheme = Scheme::explicit_euler;
+  Scheme scheme = Scheme::explicit_euler;  ///< the Perona-Malik rivals' classical scheme; the AD nodes default to AOS
   double dt = 0.0;         ///< time step, mm^2; 0 = the scheme's default (explicit: stable limit; AOS: kAosDefaultStep)
   double max_time = 30.0;  ///< stop at this diffusion time, mm^2 (3 alpha: lambda is down to 5%)
   int max_iterations = 2000;
