@@ -14,10 +14,11 @@ doc: >
   (median_threshold: 5; the diffusion alone when, near the threshold, the median cannot beat no
   filtering on the model); and a volume is optimised on a centred 48^3 sub-volume rather than one axial
   slice, because parameters tuned in 2D under-smooth in 3D (a 2D input is optimised whole). The chosen
-  sigma, lambda0 and sigma0 are in the report. Known limit: the thesis's 3^d median assumes ~1 mm voxels;
-  on coarser ones it removes anatomy (icbm152 at 1.6 mm: the median alone costs MSE 57 on the noise-free
-  image, against 10 for colin27 at 1 mm), so for such images turn it off with
-  --set median.threshold=1000 --set opt.median_threshold=0.
+  sigma, lambda0 and sigma0 are in the report. Beyond the thesis: the final 3^d median is kept only when
+  it lowers the MSE on the image itself, as estimated by Monte-Carlo SURE (the optimiser scores both
+  chains, each with its own optimum, and binds median.apply): the median erases anatomy finer than its
+  window, so it is right for colin27 at 1 mm and wrong for icbm152 at 1.6 mm, which the piecewise-constant
+  model cannot tell apart.
 inputs:
   noisy: {type: image, doc: "T1-weighted magnitude MR image (2D slice or 3D volume) with Rician noise",
           default: ../../shared/data/mr/colin27_t1.nii.gz}
@@ -27,7 +28,7 @@ nodes:
              params: {zero_background: tissue}}
   model:    {type: denoise.synthetic_model, in: {image: fcm.pseudo_truth},
              params: {sigma: {from: sigma.noise, key: sigma}, seed: 1}}
-  opt:      {type: denoise.optimise_parameters, in: {noisy: model.noisy, truth: fcm.pseudo_truth},
+  opt:      {type: denoise.optimise_parameters, in: {noisy: model.noisy, truth: fcm.pseudo_truth, image: noisy},
              params: {noise_sigma: {from: sigma.noise, key: sigma}, region: subvolume, subvolume_vox: 48, grid_points: 5,
                       median_threshold: 5}}
   ad:       {type: denoise.anisotropic_diffusion, in: {image: noisy},
@@ -35,7 +36,8 @@ nodes:
   unbias:   {type: denoise.bias_correct, in: {image: ad.denoised},
              params: {noise_sigma: {from: sigma.noise, key: sigma}}}
   median:   {type: filter.median, in: {image: unbias.corrected},
-             params: {threshold: 5, noise_sigma: {from: sigma.noise, key: sigma}}}
+             params: {threshold: 5, noise_sigma: {from: sigma.noise, key: sigma},
+                      apply: {from: opt.params, key: median}}}
 outputs:
   denoised: {from: median.filtered, path: out/denoised.nii.gz}
   noise:    {from: sigma.noise}

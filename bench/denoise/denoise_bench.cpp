@@ -87,6 +87,7 @@ Image diffuse_and_finish(const Options& o, const Image& noisy, double lambda0, d
 struct Chain {
   Image out;
   double sigma = 0, lambda0 = 0, sigma0 = 0;
+  bool median = true;  // the optimiser's SURE decision
   std::string stages;
 };
 
@@ -113,12 +114,13 @@ Chain aadm(const Image& noisy_in, const Options& o) {
   op.grid_points = o.grid;
   op.median_threshold = o.median_in_objective ? 5 : 0;
   copy_schedule(o, op);
-  const auto params = denoise::optimise_parameters_run({model, fcm.pseudo_truth}, op, null_context()).params;
+  const auto params = denoise::optimise_parameters_run({model, fcm.pseudo_truth, noisy}, op, null_context()).params;
   const double t_opt = seconds_since(t);
   c.lambda0 = *params->get("lambda0");
   c.sigma0 = *params->get("sigma0");
   t = std::chrono::steady_clock::now();
-  c.out = diffuse_and_finish(o, noisy_in, c.lambda0, c.sigma0, c.sigma);
+  c.median = *params->get("median") > 0.5;
+  c.out = diffuse_and_finish(o, noisy_in, c.lambda0, c.sigma0, c.sigma, c.median);
   const double t_ad = seconds_since(t);
   std::snprintf(buf, sizeof buf,
                 "fcm %.2fs (%d it), noise+model %.2fs, optimise %.2fs (%d evals, model mse %.2f from %.2f), "
@@ -196,7 +198,8 @@ int main(int argc, char** argv) try {
         aadm_lambda0 = c.lambda0;
         aadm_sigma0 = c.sigma0;
         char note[400];
-        std::snprintf(note, sizeof note, "sigma_est %.3f lambda0 %.3f sigma0 %.3f; %s", c.sigma, c.lambda0, c.sigma0,
+        std::snprintf(note, sizeof note, "sigma_est %.3f lambda0 %.3f sigma0 %.3f median %s; %s", c.sigma, c.lambda0,
+                      c.sigma0, c.median ? "on" : "off",
                       c.stages.c_str());
         report("aadm", c.out, seconds_since(t), note);
       };
@@ -207,20 +210,34 @@ int main(int argc, char** argv) try {
         report("aadm_nomedian", out, seconds_since(t), "AD + bias correction only");
       };
       run["oracle"] = [&] {
+        // (lambda0, sigma0) optimised against the truth, for the chain with the median (when sigma > 5) and
+        // without it; the better of the two, as the automatic chain also chooses.
         const auto t = std::chrono::steady_clock::now();
         denoise::OptimiseParametersParams op;
         op.noise_sigma = sigma_est > 0 ? sigma_est : sigma;
         op.region = cs.name == "3d" && o.oracle_subvolume > 0 ? "subvolume" : "all";
         op.subvolume_vox = o.oracle_subvolume;
-        op.median_threshold = o.median_in_objective ? 5 : 0;
         copy_schedule(o, op);
-        const auto p = denoise::optimise_parameters_run({noisy_ptr, std::make_shared<Image>(cs.truth)}, op,
-                                                        null_context()).params;
-        const Image out = diffuse_and_finish(o, noisy, *p->get("lambda0"), *p->get("sigma0"), op.noise_sigma);
-        char note[160];
-        std::snprintf(note, sizeof note, "lambda0 %.3f sigma0 %.3f (optimised on %s)", *p->get("lambda0"),
-                      *p->get("sigma0"), op.region == "all" ? "the whole image" : "a centred sub-volume");
-        report("oracle", out, seconds_since(t), note);
+        const auto truth = std::make_shared<Image>(cs.truth);
+        auto optimised = [&](bool median) {
+          op.median_threshold = median ? 5 : 0;
+          const auto p = denoise::optimise_parameters_run({noisy_ptr, truth, nullptr}, op, null_context()).params;
+          return std::make_pair(diffuse_and_finish(o, noisy, *p->get("lambda0"), *p->get("sigma0"), op.noise_sigma,
+                                                   median),
+                                p);
+        };
+        auto best = optimised(o.median_in_objective);
+        bool median = o.median_in_objective && op.noise_sigma > 5;
+        if (median) {
+          auto plain = optimised(false);
+          if (bench::measure(plain.first, cs.truth).mse < bench::measure(best.first, cs.truth).mse)
+            best = std::move(plain), median = false;
+        }
+        char note[200];
+        std::snprintf(note, sizeof note, "lambda0 %.3f sigma0 %.3f, median %s (optimised on %s)",
+                      *best.second->get("lambda0"), *best.second->get("sigma0"), median ? "on" : "off",
+                      op.region == "all" ? "the whole image" : "a centred sub-volume");
+        report("oracle", best.first, seconds_since(t), note);
       };
       auto simple = [&](const std::string& name, const std::function<std::shared_ptr<const Image>()>& f,
                         const std::string& note) {

@@ -8,6 +8,7 @@
 #include "nodes/denoise/local_stats.h"
 #include "nodes/denoise/nelder_mead.h"
 #include "nodes/denoise/rician.h"
+#include "nodes/denoise/sure.h"
 #include "nodes/filter/median.h"
 
 namespace mf::nodes::denoise {
@@ -130,8 +131,10 @@ OptimiseParametersOut optimise_parameters_run(const OptimiseParametersIn& in, co
     return nm;
   };
 
-  bool median_scored = p.median_threshold > 0 && p.noise_sigma > p.median_threshold;
-  NelderMeadResult nm = search(median_scored, 0.0, median_scored ? 0.5 : 1.0);
+  const bool median_allowed = p.median_threshold > 0 && p.noise_sigma > p.median_threshold;
+  bool median_scored = median_allowed;
+  const bool decide = median_allowed && in.image;
+  NelderMeadResult nm = search(median_scored, 0.0, decide ? 0.4 : median_scored ? 0.5 : 1.0);
   if (median_scored && !(nm.f < mse_start)) {
     // On the synthetic model the median alone costs more than any diffusion before it removes (it happens
     // near the threshold, where little noise is left to remove), so the score no longer ranks (lambda0,
@@ -139,7 +142,30 @@ OptimiseParametersOut optimise_parameters_run(const OptimiseParametersIn& in, co
     ctx.log("the chain with its median cannot beat the unfiltered model (MSE " + fmt(nm.f) + " vs " + fmt(mse_start) +
             "); optimising the diffusion without the median instead");
     median_scored = false;
-    nm = search(false, 0.5, 1.0);
+    nm = search(false, 0.4, 0.8);
+  }
+  bool median = true;  // no veto unless SURE is asked: filter.median's own threshold then decides
+  double sure_median = 0, sure_plain = 0;
+  if (decide) {
+    // Whether the median helps depends on the image (it erases anatomy finer than its window: on 1.6 mm
+    // voxels it costs more than it removes), which the piecewise-constant model cannot show. So both chains,
+    // each with its own optimum, are scored on the real image by SURE, which needs no truth.
+    const NelderMeadResult plain = median_scored ? search(false, 0.4, 0.8) : nm;
+    const Image& image = *in.image;
+    const SureProbe probe = make_sure_probe(image, p.noise_sigma);
+    auto schedule = [&](const NelderMeadResult& r) {
+      DiffusionSchedule s = base;
+      s.lambda0 = p.noise_sigma * std::exp(r.x[0]);
+      s.sigma0_mm = r.x[1];
+      return s;
+    };
+    sure_median = chain_sure(image, probe, schedule(nm), p.noise_sigma, true, ctx);
+    sure_plain = chain_sure(image, probe, schedule(plain), p.noise_sigma, false, ctx);
+    median = sure_median < sure_plain;
+    ctx.log(std::string("median ") + (median ? "kept" : "dropped") + ": estimated MSE on the image " +
+            fmt(sure_median) + " with it, " + fmt(sure_plain) + " without (SURE over " + image.grid.describe() + ")");
+    if (!median) nm = plain, median_scored = false;
+    ctx.progress(1.0);
   }
   const double lambda0 = p.noise_sigma * std::exp(nm.x[0]), sigma0 = nm.x[1];
   const bool improved = nm.f < mse_start;
@@ -163,7 +189,9 @@ OptimiseParametersOut optimise_parameters_run(const OptimiseParametersIn& in, co
       .set("evaluations", evaluations)
       .set("improved", improved ? 1.0 : 0.0)
       .set("median_scored", median_scored ? 1.0 : 0.0)
+      .set("median", median ? 1.0 : 0.0)
       .set("on_boundary", on_boundary ? 1.0 : 0.0);
+  if (decide) out->set("sure_median", sure_median, "intensity^2").set("sure_plain", sure_plain, "intensity^2");
   return {out};
 }
 
@@ -174,12 +202,18 @@ NodeType optimise_parameters_node() {
            "linear), evaluated in parallel, then Nelder-Mead from the best grid point. By default it works on the "
            "middle axial slice of a 3D volume, as the thesis did. Reports when it cannot beat the unfiltered image "
            "or its optimum is on the edge of the range. With median_threshold it scores the chain's output, median "
-           "included, and falls back to the diffusion alone when that cannot beat the unfiltered model. The "
-           "schedule params must match the diffusion node's.")
+           "included, and falls back to the diffusion alone when that cannot beat the unfiltered model. Given the "
+           "real image too, it also optimises the chain without the median and keeps the one whose MSE on the "
+           "real image, estimated by Monte-Carlo SURE (Ramani, Blu & Unser 2008) over the voxels above 3 sigma, is "
+           "lower; output median says which (bind filter.median's apply to it). The schedule params must match "
+           "the diffusion node's.")
       .input("noisy", &OptimiseParametersIn::noisy, "synthetic noisy model (denoise.synthetic_model)")
       .input("truth", &OptimiseParametersIn::truth, "its noise-free image (the FCM pseudo ground truth)")
+      .optional_input("image", &OptimiseParametersIn::image,
+                      "the real noisy image: with median_threshold, decides by SURE whether the median helps")
       .output("params", &OptimiseParametersOut::params,
-              "lambda0 (intensity/mm), sigma0 (mm), mse, mse_start, evaluations, improved, on_boundary, median_scored")
+              "lambda0 (intensity/mm), sigma0 (mm), mse, mse_start, evaluations, improved, on_boundary, median_scored, "
+              "median (0 = SURE says drop the final median, else 1), sure_median and sure_plain (with image)")
       .param("noise_sigma", &OptimiseParametersParams::noise_sigma, "intensity", at_least(0.0), "Rician noise sd")
       .param("lambda0_per_sigma", &OptimiseParametersParams::lambda0_per_sigma, "1/mm", in_range(1e-6, 1e6),
              "[lo, hi] search range of lambda0 / noise_sigma")

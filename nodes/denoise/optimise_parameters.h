@@ -11,7 +11,10 @@
 
 namespace mf::nodes::denoise {
 
-struct OptimiseParametersIn { std::shared_ptr<const Image> noisy, truth; };
+struct OptimiseParametersIn {
+  std::shared_ptr<const Image> noisy, truth;
+  std::shared_ptr<const Image> image;  ///< optional: the real noisy image, to decide the median on (SURE)
+};
 struct OptimiseParametersOut { std::shared_ptr<const Scalars> params; };
 struct OptimiseParametersParams {
   double noise_sigma = 0.0;                       ///< Rician sd, for bias correction and the lambda range

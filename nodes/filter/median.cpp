@@ -83,6 +83,10 @@ Image median3(const Image& in) {
 }
 
 MedianOut median_run(const MedianIn& in, const MedianParams& p, const Context& ctx) {
+  if (p.apply < 0.5) {
+    ctx.log("median skipped: apply = 0");
+    return {in.image};
+  }
   if (p.threshold > 0 && !(p.noise_sigma > p.threshold)) {
     char line[96];
     std::snprintf(line, sizeof line, "median skipped: noise sigma %.4g <= threshold %.4g", p.noise_sigma, p.threshold);
@@ -93,15 +97,17 @@ MedianOut median_run(const MedianIn& in, const MedianParams& p, const Context& c
 }
 
 NodeType median_node() {
-  return NodeSpec<MedianIn, MedianOut, MedianParams>("filter.median", 1)
+  return NodeSpec<MedianIn, MedianOut, MedianParams>("filter.median", 2)
       .doc("Median of the 3x3 (2D) or 3x3x3 (3D) in-image neighbourhood. With threshold > 0 it filters only when "
            "noise_sigma > threshold and otherwise passes the image through unchanged: bind noise_sigma to the noise "
            "estimate and set threshold: 5 for the thesis's post-processing rule (median only when sigma > 5, "
-           "to clean the edges that the diffusion leaves noisy).")
+           "to clean the edges that the diffusion leaves noisy). apply: 0 passes the image through whatever the "
+           "noise; bind it to denoise.optimise_parameters' median decision.")
       .input("image", &MedianIn::image, "image to filter")
       .output("filtered", &MedianOut::filtered, "median-filtered (or unchanged) image")
       .param("threshold", &MedianParams::threshold, "intensity", any_value(), "noise level above which to filter; <= 0 = always")
       .param("noise_sigma", &MedianParams::noise_sigma, "intensity", at_least(0.0), "the image's noise sd")
+      .param("apply", &MedianParams::apply, "", in_range(0.0, 1.0), "1 = filter (subject to threshold), 0 = pass through")
       .run(&median_run);
 }
 

@@ -12,6 +12,7 @@ struct MedianOut { std::shared_ptr<const Image> filtered; };
 struct MedianParams {
   double threshold = 0.0;    ///< filter only when noise_sigma > threshold; <= 0 = always filter
   double noise_sigma = 0.0;  ///< bind it to the noise estimate
+  double apply = 1.0;        ///< 0 = pass through; bind it to a decision, e.g. the optimiser's `median`
 };
 
 MedianOut median_run(const MedianIn& in, const MedianParams& p, const Context& ctx);

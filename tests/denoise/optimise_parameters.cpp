@@ -63,7 +63,7 @@ TEST_CASE("the optimiser finds the known optimum of a synthetic case", "[optimis
   OptimiseParametersParams p;
   p.noise_sigma = sigma;
   p.grid_points = 4;
-  const auto out = optimise_parameters_run({std::make_shared<Image>(noisy), std::make_shared<Image>(truth)}, p,
+  const auto out = optimise_parameters_run({std::make_shared<Image>(noisy), std::make_shared<Image>(truth), nullptr}, p,
                                            null_context()).params;
   CHECK(*out->get("mse") <= best * 1.02);
   CHECK(*out->get("improved") == 1);
@@ -84,7 +84,7 @@ TEST_CASE("with median_threshold the optimiser scores the median-filtered chain 
   p.grid_points = 3;
   p.max_evaluations = 15;
   p.median_threshold = 5;
-  const auto out = optimise_parameters_run({std::make_shared<Image>(noisy), std::make_shared<Image>(truth)}, p,
+  const auto out = optimise_parameters_run({std::make_shared<Image>(noisy), std::make_shared<Image>(truth), nullptr}, p,
                                            null_context()).params;
   DiffusionSchedule s;
   s.scheme = Scheme::aos;
@@ -109,7 +109,7 @@ TEST_CASE("when the median cannot beat no filtering, the optimiser scores the di
   p.max_evaluations = 20;
   p.median_threshold = 5;
   RecordingContext ctx;
-  const auto out = optimise_parameters_run({noisy, std::make_shared<Image>(truth)}, p, ctx).params;
+  const auto out = optimise_parameters_run({noisy, std::make_shared<Image>(truth), nullptr}, p, ctx).params;
   INFO("mse " << *out->get("mse") << " from " << *out->get("mse_start"));
   CHECK(*out->get("median_scored") == 0);
   CHECK(*out->get("improved") == 1);
@@ -136,7 +136,7 @@ TEST_CASE("an optimiser that cannot improve on the unfiltered image says so", "[
   p.grid_points = 3;
   p.max_evaluations = 10;
   RecordingContext ctx;
-  const auto out = optimise_parameters_run({img, img}, p, ctx).params;
+  const auto out = optimise_parameters_run({img, img, nullptr}, p, ctx).params;
   CHECK(*out->get("improved") == 0);
   bool said = false;
   for (const auto& l : ctx.lines) said |= l.rfind("warning: the optimiser could not improve on the unfiltered image", 0) == 0;
@@ -158,10 +158,49 @@ TEST_CASE("the optimiser restricts itself to the middle axial slice of a volume"
 TEST_CASE("the optimiser needs the noise level", "[optimise][errors]") {
   auto img = std::make_shared<Image>(test::grid_of(8, 8, 1));
   try {
-    optimise_parameters_run({img, img}, {}, null_context());
+    optimise_parameters_run({img, img, nullptr}, {}, null_context());
     FAIL("no error");
   } catch (const Error& e) {
     CHECK(std::string(e.what()) == "noise_sigma is 0; the optimiser needs the noise level");
     CHECK(e.help() == "bind it to the noise estimate, e.g. noise_sigma: {from: sigma.noise, key: sigma}");
   }
+}
+
+TEST_CASE("given the real image, the optimiser keeps the median only where SURE says it helps", "[optimise]") {
+  // Two "real" images with the same piecewise-constant pseudo ground truth and model: one blocky like the
+  // model, where the median cleans what the diffusion leaves, and one with one-voxel lines the median erases.
+  Image blocks(test::grid_of(64, 64, 1));
+  for (std::int64_t j = 0; j < 64; ++j)
+    for (std::int64_t i = 0; i < 64; ++i) blocks.data[blocks.grid.index(i, j, 0)] = 60.0f + 60.0f * (i >= 32) + 80.0f * (j >= 32);
+  Image lines = blocks;
+  for (std::int64_t j = 0; j < 64; ++j)
+    for (std::int64_t i = 1; i < 64; i += 4) lines.data[lines.grid.index(i, j, 0)] += 60.0f;
+  const double sigma = 20;
+  auto model = std::make_shared<Image>(add_rician_noise(blocks, sigma, 41));
+  auto truth = std::make_shared<Image>(blocks);
+  OptimiseParametersParams p;
+  p.noise_sigma = sigma;
+  p.grid_points = 3;
+  p.max_evaluations = 10;
+  p.median_threshold = 5;
+  auto decide = [&](const Image& real, double& mse_median, double& mse_plain) {
+    auto image = std::make_shared<Image>(add_rician_noise(real, sigma, 42));
+    const auto out = optimise_parameters_run({model, truth, image}, p, null_context()).params;
+    DiffusionSchedule s;
+    s.scheme = Scheme::aos;
+    s.lambda0 = *out->get("lambda0");
+    s.sigma0_mm = *out->get("sigma0");
+    const Image d = bias_correct(diffuse(*image, s, null_context()), sigma);
+    mse_median = test::mse(nodes::filter::median3(d), real);
+    mse_plain = test::mse(d, real);
+    CHECK(out->get("sure_median"));
+    return *out->get("median") == 1;
+  };
+  double with = 0, without = 0;
+  CHECK(decide(blocks, with, without));
+  INFO("blocks: " << with << " with the median, " << without << " without");
+  CHECK(with < without);
+  CHECK_FALSE(decide(lines, with, without));
+  INFO("lines: " << with << " with the median, " << without << " without");
+  CHECK(without < with);
 }

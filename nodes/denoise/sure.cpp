@@ -1,0 +1,58 @@
+#include "nodes/denoise/sure.h"
+
+#include "nodes/denoise/local_stats.h"
+#include "nodes/denoise/rician.h"
+#include "nodes/filter/median.h"
+#include "nodes/image/gaussian.h"
+
+namespace mf::nodes::denoise {
+
+namespace {
+
+constexpr std::uint64_t kProbeSeed = 0x5a4e;  // fixed: the decision must not change between runs
+
+Image chain(const Image& in, const DiffusionSchedule& s, double sigma, bool median, const Context& ctx) {
+  Image out = bias_correct(diffuse(in, s, ctx), sigma);
+  return median ? filter::median3(out) : out;
+}
+
+}  // namespace
+
+SureProbe make_sure_probe(const Image& noisy, double sigma) {
+  SureProbe p;
+  p.epsilon = 0.05 * sigma;
+  p.perturbed = noisy;
+  p.direction.resize(noisy.data.size());
+  for (std::size_t v = 0; v < noisy.data.size(); ++v) {
+    double z1, z2;
+    normal_pair(kProbeSeed, v, z1, z2);
+    p.direction[v] = static_cast<float>(z1);
+    p.perturbed.data[v] += static_cast<float>(p.epsilon * z1);
+  }
+  const auto& sp = noisy.grid.spacing;
+  const Image smooth = gaussian_blur(noisy, {sp[0], sp[1], sp[2]});
+  p.mask.resize(noisy.data.size());
+  for (std::size_t v = 0; v < noisy.data.size(); ++v) p.mask[v] = smooth.data[v] > 3 * sigma ? 1 : 0;
+  return p;
+}
+
+double chain_sure(const Image& noisy, const SureProbe& probe, const DiffusionSchedule& s, double sigma, bool median,
+                  const Context& ctx) {
+  const Image d = chain(noisy, s, sigma, median, ctx), dp = chain(probe.perturbed, s, sigma, median, ctx);
+  enum { kN, kResidual, kDivergence, kWidth };
+  const auto sums = ordered_sums(static_cast<std::int64_t>(noisy.data.size()), 1 << 16, kWidth,
+                                 [&](std::int64_t lo, std::int64_t hi, double* o) {
+                                   for (std::int64_t v = lo; v < hi; ++v) {
+                                     if (!probe.mask[v]) continue;
+                                     const double r = double(d.data[v]) - noisy.data[v];
+                                     o[kN] += 1;
+                                     o[kResidual] += r * r;
+                                     o[kDivergence] += probe.direction[v] * (double(dp.data[v]) - d.data[v]);
+                                   }
+                                 });
+  if (sums[kN] < 1) return 0.0;
+  const double s2 = sigma * sigma;
+  return sums[kResidual] / sums[kN] - s2 + 2 * s2 * sums[kDivergence] / (probe.epsilon * sums[kN]);
+}
+
+}  // namespace mf::nodes::denoise

@@ -1,0 +1,32 @@
+// Monte-Carlo SURE (Ramani, Blu & Unser 2008): the MSE of a denoising chain against the unknown truth,
+// estimated from the noisy image alone. The optimiser uses it to decide whether the final median helps.
+#pragma once
+#include <cstdint>
+#include <vector>
+
+#include "framework/context.h"
+#include "nodes/denoise/diffusion.h"
+#include "nodes/types/image.h"
+
+namespace mf::nodes::denoise {
+
+/// A fixed random probe of one noisy image: I + epsilon b with b ~ N(0, 1) per voxel (seeded), and the
+/// voxels the estimate sums over.
+struct SureProbe {
+  Image perturbed;
+  std::vector<float> direction;    ///< b
+  double epsilon = 0;              ///< 0.05 sigma: small against the noise, large against float rounding
+  std::vector<std::uint8_t> mask;  ///< where the 1-voxel-smoothed image exceeds 3 sigma
+};
+
+/// SURE assumes Gaussian noise of sd sigma; magnitude (Rician) noise is close to it where the signal
+/// exceeds ~3 sigma, so the mask keeps those voxels (the head, not the air).
+SureProbe make_sure_probe(const Image& noisy, double sigma);
+
+/// SURE of bias_correct(diffuse(I, s), sigma), followed by the 3^d median when `median`, over the probe's
+/// mask: (1/n) sum (D(I) - I)^2 - sigma^2 + (2 sigma^2 / n) b . (D(I + eps b) - D(I)) / eps. Two
+/// diffusions of the whole image.
+double chain_sure(const Image& noisy, const SureProbe& probe, const DiffusionSchedule& s, double sigma, bool median,
+                  const Context& ctx);
+
+}  // namespace mf::nodes::denoise
