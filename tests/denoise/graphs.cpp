@@ -71,10 +71,14 @@ TEST_CASE("graphs/mr_denoise.yaml runs unchanged on a generated noisy slice and 
   const Image out = read_image(tmp.root / "denoised.mfv");
   const Image noisy = read_image(tmp.root / "noisy.mfv");
   CHECK(test::mse(out, clean) < 0.25 * test::mse(noisy, clean));
-  bool reported = false;
+  bool reported = false, decided = false;
   for (const auto& n : r.nodes)
-    for (const auto& num : n.numbers) reported |= num.name == "params.lambda0";
+    for (const auto& num : n.numbers) {
+      reported |= num.name == "params.lambda0";
+      decided |= num.name == "params.sure_median";  // sigma 12 > 5: the median was decided on the image
+    }
   CHECK(reported);
+  CHECK(decided);
 }
 
 TEST_CASE("swapping denoisers in the ablation graph reuses the cached synthetic noisy image", "[graphs]") {
