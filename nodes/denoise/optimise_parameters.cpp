@@ -9,7 +9,6 @@
 #include "nodes/denoise/nelder_mead.h"
 #include "nodes/denoise/rician.h"
 #include "nodes/denoise/sure.h"
-#include "nodes/filter/median.h"
 
 namespace mf::nodes::denoise {
 
@@ -93,14 +92,16 @@ OptimiseParametersOut optimise_parameters_run(const OptimiseParametersIn& in, co
   const int g = p.grid_points;
   const std::vector<double> step{(upper[0] - lower[0]) / std::max(g - 1, 1), (upper[1] - lower[1]) / std::max(g - 1, 1)};
   int evaluations = 0;
+  auto schedule_at = [&](const std::vector<double>& x) {
+    DiffusionSchedule s = base;
+    s.lambda0 = p.noise_sigma * std::exp(x[0]);
+    s.sigma0_mm = x[1];
+    return s;
+  };
   // The grid, then Nelder-Mead from its best point, on the chain with or without the final median.
   auto search = [&](bool with_median, double progress_from, double progress_to) {
     auto cost = [&](const std::vector<double>& x) {
-      DiffusionSchedule s = base;
-      s.lambda0 = p.noise_sigma * std::exp(x[0]);
-      s.sigma0_mm = x[1];
-      const Image corrected = bias_correct(diffuse(noisy, s, null_context()), p.noise_sigma);
-      return mse(with_median ? filter::median3(corrected) : corrected, truth);
+      return mse(diffusion_chain(noisy, schedule_at(x), p.noise_sigma, with_median, null_context()), truth);
     };
     std::vector<std::vector<double>> points;
     for (int i = 0; i < g; ++i)
@@ -153,21 +154,16 @@ OptimiseParametersOut optimise_parameters_run(const OptimiseParametersIn& in, co
     const NelderMeadResult plain = median_scored ? search(false, 0.4, 0.8) : nm;
     const Image& image = *in.image;
     const SureProbe probe = make_sure_probe(image, p.noise_sigma);
-    auto schedule = [&](const NelderMeadResult& r) {
-      DiffusionSchedule s = base;
-      s.lambda0 = p.noise_sigma * std::exp(r.x[0]);
-      s.sigma0_mm = r.x[1];
-      return s;
-    };
-    sure_median = chain_sure(image, probe, schedule(nm), p.noise_sigma, true, ctx);
-    sure_plain = chain_sure(image, probe, schedule(plain), p.noise_sigma, false, ctx);
+    sure_median = chain_sure(image, probe, schedule_at(nm.x), p.noise_sigma, true, ctx);
+    sure_plain = chain_sure(image, probe, schedule_at(plain.x), p.noise_sigma, false, ctx);
     median = sure_median < sure_plain;
     ctx.log(std::string("median ") + (median ? "kept" : "dropped") + ": estimated MSE on the image " +
             fmt(sure_median) + " with it, " + fmt(sure_plain) + " without (SURE over " + image.grid.describe() + ")");
     if (!median) nm = plain, median_scored = false;
     ctx.progress(1.0);
   }
-  const double lambda0 = p.noise_sigma * std::exp(nm.x[0]), sigma0 = nm.x[1];
+  const DiffusionSchedule chosen = schedule_at(nm.x);
+  const double lambda0 = chosen.lambda0, sigma0 = chosen.sigma0_mm;
   const bool improved = nm.f < mse_start;
   const bool on_boundary = std::abs(nm.x[0] - lower[0]) < 1e-3 || std::abs(nm.x[0] - upper[0]) < 1e-3 ||
                            (upper[1] > lower[1] && std::abs(nm.x[1] - upper[1]) < 1e-3);

@@ -11,12 +11,12 @@ namespace {
 
 constexpr std::uint64_t kProbeSeed = 0x5a4e;  // fixed: the decision must not change between runs
 
-Image chain(const Image& in, const DiffusionSchedule& s, double sigma, bool median, const Context& ctx) {
+}  // namespace
+
+Image diffusion_chain(const Image& in, const DiffusionSchedule& s, double sigma, bool median, const Context& ctx) {
   Image out = bias_correct(diffuse(in, s, ctx), sigma);
   return median ? filter::median3(out) : out;
 }
-
-}  // namespace
 
 SureProbe make_sure_probe(const Image& noisy, double sigma) {
   SureProbe p;
@@ -38,7 +38,8 @@ SureProbe make_sure_probe(const Image& noisy, double sigma) {
 
 double chain_sure(const Image& noisy, const SureProbe& probe, const DiffusionSchedule& s, double sigma, bool median,
                   const Context& ctx) {
-  const Image d = chain(noisy, s, sigma, median, ctx), dp = chain(probe.perturbed, s, sigma, median, ctx);
+  const Image d = diffusion_chain(noisy, s, sigma, median, ctx);
+  const Image dp = diffusion_chain(probe.perturbed, s, sigma, median, ctx);
   enum { kN, kResidual, kDivergence, kWidth };
   const auto sums = ordered_sums(static_cast<std::int64_t>(noisy.data.size()), 1 << 16, kWidth,
                                  [&](std::int64_t lo, std::int64_t hi, double* o) {

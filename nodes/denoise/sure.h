@@ -19,6 +19,10 @@ struct SureProbe {
   std::vector<std::uint8_t> mask;  ///< where the 1-voxel-smoothed image exceeds 3 sigma
 };
 
+/// bias_correct(diffuse(I, s), sigma), then the 3^d median when `median`: the chain whose output the
+/// optimiser scores, on the synthetic model against its truth and on the real image by SURE.
+Image diffusion_chain(const Image& in, const DiffusionSchedule& s, double sigma, bool median, const Context& ctx);
+
 /// SURE assumes Gaussian noise of sd sigma; magnitude (Rician) noise is close to it where the signal
 /// exceeds ~3 sigma, so the mask keeps those voxels (the head, not the air).
 SureProbe make_sure_probe(const Image& noisy, double sigma);
