@@ -219,17 +219,18 @@ int main(int argc, char** argv) try {
         op.subvolume_vox = o.oracle_subvolume;
         copy_schedule(o, op);
         const auto truth = std::make_shared<Image>(cs.truth);
-        auto optimised = [&](bool median) {
-          op.median_threshold = median ? 5 : 0;
+        // score_median: the optimiser scores the median too; apply_median: the chain ends with it (sigma > 5).
+        auto optimised = [&](bool score_median, bool apply_median) {
+          op.median_threshold = score_median ? 5 : 0;
           const auto p = denoise::optimise_parameters_run({noisy_ptr, truth, nullptr}, op, null_context()).params;
           return std::make_pair(diffuse_and_finish(o, noisy, *p->get("lambda0"), *p->get("sigma0"), op.noise_sigma,
-                                                   median),
+                                                   apply_median),
                                 p);
         };
-        auto best = optimised(o.median_in_objective);
-        bool median = o.median_in_objective && op.noise_sigma > 5;
+        auto best = optimised(o.median_in_objective, true);
+        bool median = op.noise_sigma > 5;
         if (median) {
-          auto plain = optimised(false);
+          auto plain = optimised(false, false);
           if (bench::measure(plain.first, cs.truth).mse < bench::measure(best.first, cs.truth).mse)
             best = std::move(plain), median = false;
         }

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <optional>
 
 #include "nodes/denoise/diffusion.h"
 #include "nodes/denoise/local_stats.h"
@@ -13,6 +14,8 @@
 namespace mf::nodes::denoise {
 
 namespace {
+
+constexpr std::int64_t kMinSureVoxels = 100;  // fewer and the SURE estimate is mostly its own noise
 
 std::string fmt(double v) {
   char b[32];
@@ -134,7 +137,16 @@ OptimiseParametersOut optimise_parameters_run(const OptimiseParametersIn& in, co
 
   const bool median_allowed = p.median_threshold > 0 && p.noise_sigma > p.median_threshold;
   bool median_scored = median_allowed;
-  const bool decide = median_allowed && in.image;
+  std::optional<SureProbe> probe;
+  if (median_allowed && in.image) {
+    probe = make_sure_probe(*in.image, p.noise_sigma);
+    if (probe->mask_voxels < kMinSureVoxels) {
+      ctx.log("warning: only " + std::to_string(probe->mask_voxels) + " voxels of the image exceed 3 sigma (" +
+              fmt(3 * p.noise_sigma) + "), too few for SURE to judge the median: it is kept, as the threshold rule says");
+      probe.reset();
+    }
+  }
+  const bool decide = probe.has_value();
   NelderMeadResult nm = search(median_scored, 0.0, decide ? 0.4 : median_scored ? 0.5 : 1.0);
   if (median_scored && !(nm.f < mse_start)) {
     // On the synthetic model the median alone costs more than any diffusion before it removes (it happens
@@ -153,9 +165,8 @@ OptimiseParametersOut optimise_parameters_run(const OptimiseParametersIn& in, co
     // each with its own optimum, are scored on the real image by SURE, which needs no truth.
     const NelderMeadResult plain = median_scored ? search(false, 0.4, 0.8) : nm;
     const Image& image = *in.image;
-    const SureProbe probe = make_sure_probe(image, p.noise_sigma);
-    sure_median = chain_sure(image, probe, schedule_at(nm.x), p.noise_sigma, true, ctx);
-    sure_plain = chain_sure(image, probe, schedule_at(plain.x), p.noise_sigma, false, ctx);
+    sure_median = chain_sure(image, *probe, schedule_at(nm.x), p.noise_sigma, true, ctx);
+    sure_plain = chain_sure(image, *probe, schedule_at(plain.x), p.noise_sigma, false, ctx);
     median = sure_median < sure_plain;
     ctx.log(std::string("median ") + (median ? "kept" : "dropped") + ": estimated MSE on the image " +
             fmt(sure_median) + " with it, " + fmt(sure_plain) + " without (SURE over " + image.grid.describe() + ")");

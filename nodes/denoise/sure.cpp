@@ -32,7 +32,10 @@ SureProbe make_sure_probe(const Image& noisy, double sigma) {
   const auto& sp = noisy.grid.spacing;
   const Image smooth = gaussian_blur(noisy, {sp[0], sp[1], sp[2]});
   p.mask.resize(noisy.data.size());
-  for (std::size_t v = 0; v < noisy.data.size(); ++v) p.mask[v] = smooth.data[v] > 3 * sigma ? 1 : 0;
+  for (std::size_t v = 0; v < noisy.data.size(); ++v) {
+    p.mask[v] = smooth.data[v] > 3 * sigma ? 1 : 0;
+    p.mask_voxels += p.mask[v];
+  }
   return p;
 }
 

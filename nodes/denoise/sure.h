@@ -17,6 +17,7 @@ struct SureProbe {
   std::vector<float> direction;    ///< b
   double epsilon = 0;              ///< 0.05 sigma: small against the noise, large against float rounding
   std::vector<std::uint8_t> mask;  ///< where the 1-voxel-smoothed image exceeds 3 sigma
+  std::int64_t mask_voxels = 0;
 };
 
 /// bias_correct(diffuse(I, s), sigma), then the 3^d median when `median`: the chain whose output the

@@ -204,3 +204,23 @@ TEST_CASE("given the real image, the optimiser keeps the median only where SURE 
   INFO("lines: " << with << " with the median, " << without << " without");
   CHECK(without < with);
 }
+
+TEST_CASE("an image too dark for SURE keeps the median and says why", "[optimise][errors]") {
+  const Image truth = test::class_phantom(32, false, 60, 120, 200);
+  auto model = std::make_shared<Image>(add_rician_noise(truth, 12, 43));
+  Image dark(truth.grid);  // nothing above 3 sigma = 36
+  for (std::size_t v = 0; v < dark.data.size(); ++v) dark.data[v] = static_cast<float>(v % 7);
+  OptimiseParametersParams p;
+  p.noise_sigma = 12;
+  p.grid_points = 3;
+  p.max_evaluations = 5;
+  p.median_threshold = 5;
+  RecordingContext ctx;
+  const auto out =
+      optimise_parameters_run({model, std::make_shared<Image>(truth), std::make_shared<Image>(dark)}, p, ctx).params;
+  CHECK(*out->get("median") == 1);
+  CHECK_FALSE(out->get("sure_median"));
+  bool said = false;
+  for (const auto& l : ctx.lines) said |= l.rfind("warning: only 0 voxels of the image exceed 3 sigma (36)", 0) == 0;
+  CHECK(said);
+}
