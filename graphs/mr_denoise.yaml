@@ -18,7 +18,10 @@ doc: >
   it lowers the MSE on the image itself, as estimated by Monte-Carlo SURE (the optimiser scores both
   chains, each with its own optimum, and binds median.apply): the median erases anatomy finer than its
   window, so it is right for colin27 at 1 mm and wrong for icbm152 at 1.6 mm, which the piecewise-constant
-  model cannot tell apart.
+  model cannot tell apart; and where the voxels above 3 sigma are at least 95% of the object (low noise),
+  (lambda0, sigma0) are refined from the model's optimum by the same SURE on a centred 96^3 cube of the
+  image, because the model lacks the anatomy's texture (--set opt.refine_evaluations=0 keeps the model's
+  optimum, as the thesis).
 inputs:
   noisy: {type: image, doc: "T1-weighted magnitude MR image (2D slice or 3D volume) with Rician noise",
           default: ../../shared/data/mr/colin27_t1.nii.gz}

@@ -3,7 +3,7 @@
 //
 //   bench_denoise [--input PATH] [--cases 2d,3d] [--sigmas 5,10,15,20,25] [--methods all|a,b,..]
 //                 [--csv FILE] [--oracle-subvolume 0] [--region subvolume|axial_slice|all]
-//                 [--subvolume 48] [--grid 5] [--thesis-objective]
+//                 [--subvolume 48] [--grid 5] [--thesis-objective] [--refine 12] [--refine-subvolume 96]
 //                 [--small-nlm-3d] [--scheme aos|explicit] [--m 1] [--dt 0] [--alpha 10] [--beta 0]   (the diffusion
 //                 schedule of aadm and oracle; node defaults unless given)
 // The defaults of the automatic chain (aadm) are those of graphs/mr_denoise.yaml; --thesis-objective scores
@@ -52,6 +52,8 @@ struct Options {
   bool median_in_objective = true;
   int subvolume = 48;
   int grid = 5;
+  int refine = denoise::OptimiseParametersParams{}.refine_evaluations;  // --refine 0: the model's optimum
+  int refine_subvolume = denoise::OptimiseParametersParams{}.refine_subvolume_vox;
   // The diffusion schedule of aadm and oracle (node defaults unless given): --scheme, --m, --dt, --alpha, --beta.
   denoise::AnisotropicDiffusionParams ad;
   bool small_nlm_3d = false;  // --small-nlm-3d: 7^3 search / 3^3 patch in 3D instead of the 11^3 / 5^3
@@ -94,7 +96,7 @@ struct Chain {
 // The automatic chain of graphs/mr_denoise.yaml, node by node.
 Chain aadm(const Image& noisy_in, const Options& o) {
   Chain c;
-  char buf[256];
+  char buf[320];
   auto noisy = std::make_shared<Image>(noisy_in);
   auto t = std::chrono::steady_clock::now();
   denoise::FcmClassifyParams fp;  // classes: 5 spread over the intensity range, nu 0.7
@@ -113,6 +115,8 @@ Chain aadm(const Image& noisy_in, const Options& o) {
   op.subvolume_vox = o.subvolume;
   op.grid_points = o.grid;
   op.median_threshold = o.median_in_objective ? 5 : 0;
+  op.refine_evaluations = o.refine;
+  op.refine_subvolume_vox = o.refine_subvolume;
   copy_schedule(o, op);
   const auto params = denoise::optimise_parameters_run({model, fcm.pseudo_truth, noisy}, op, null_context()).params;
   const double t_opt = seconds_since(t);
@@ -124,9 +128,10 @@ Chain aadm(const Image& noisy_in, const Options& o) {
   const double t_ad = seconds_since(t);
   std::snprintf(buf, sizeof buf,
                 "fcm %.2fs (%d it), noise+model %.2fs, optimise %.2fs (%d evals, model mse %.2f from %.2f), "
-                "AD+bias+median %.2fs",
+                "SURE %.2f from %.2f (coverage %.3f), AD+bias+median %.2fs",
                 t_fcm, int(*fcm.centres->get("iterations")), t_model, t_opt, int(*params->get("evaluations")),
-                *params->get("mse"), *params->get("mse_start"), t_ad);
+                *params->get("mse"), *params->get("mse_start"), params->get("sure_refined").value_or(0),
+                params->get("sure_start").value_or(0), params->get("sure_coverage").value_or(0), t_ad);
   c.stages = buf;
   return c;
 }
@@ -151,6 +156,8 @@ Options parse(int argc, char** argv) {
     else if (a == "--thesis-objective") o.median_in_objective = false;
     else if (a == "--grid") o.grid = std::stoi(next());
     else if (a == "--subvolume") o.subvolume = std::stoi(next());
+    else if (a == "--refine") o.refine = std::stoi(next());
+    else if (a == "--refine-subvolume") o.refine_subvolume = std::stoi(next());
     else if (a == "--small-nlm-3d") o.small_nlm_3d = true;
     else if (a == "--scheme") o.ad.scheme = next();
     else if (a == "--m") o.ad.m = std::stoi(next());

@@ -16,6 +16,9 @@ namespace mf::nodes::denoise {
 namespace {
 
 constexpr std::int64_t kMinSureVoxels = 100;  // fewer and the SURE estimate is mostly its own noise
+// SURE refines (lambda0, sigma0) only when it sees this share of the object: measured on colin27, refining
+// on the voxels above 3 sigma when they are 83% of the head (3D sigma 15) or less raised the whole-image MSE.
+constexpr double kMinSureCoverage = 0.95;
 
 std::string fmt(double v) {
   char b[32];
@@ -138,15 +141,20 @@ OptimiseParametersOut optimise_parameters_run(const OptimiseParametersIn& in, co
   const bool median_allowed = p.median_threshold > 0 && p.noise_sigma > p.median_threshold;
   bool median_scored = median_allowed;
   std::optional<SureProbe> probe;
-  if (median_allowed && in.image) {
+  if (in.image && (median_allowed || p.refine_evaluations > 0)) {
+    if (!in.image->grid.same_geometry(in.truth->grid, 1e-4))
+      throw Error("the real image (" + in.image->grid.describe() + ") and the pseudo ground truth (" +
+                      in.truth->grid.describe() + ") are not on the same grid",
+                  "connect the image the pseudo ground truth was classified from");
     probe = make_sure_probe(*in.image, p.noise_sigma);
     if (probe->mask_voxels < kMinSureVoxels) {
       ctx.log("warning: only " + std::to_string(probe->mask_voxels) + " voxels of the image exceed 3 sigma (" +
-              fmt(3 * p.noise_sigma) + "), too few for SURE to judge the median: it is kept, as the threshold rule says");
+              fmt(3 * p.noise_sigma) + "), too few for SURE: the median is kept, as the threshold rule says, and " +
+              "the model's optimum is not refined");
       probe.reset();
     }
   }
-  const bool decide = probe.has_value();
+  const bool decide = probe.has_value() && median_allowed;
   NelderMeadResult nm = search(median_scored, 0.0, decide ? 0.4 : median_scored ? 0.5 : 1.0);
   if (median_scored && !(nm.f < mse_start)) {
     // On the synthetic model the median alone costs more than any diffusion before it removes (it happens
@@ -165,22 +173,73 @@ OptimiseParametersOut optimise_parameters_run(const OptimiseParametersIn& in, co
     // each with its own optimum, are scored on the real image by SURE, which needs no truth.
     const NelderMeadResult plain = median_scored ? search(false, 0.4, 0.8) : nm;
     const Image& image = *in.image;
-    sure_median = chain_sure(image, *probe, schedule_at(nm.x), p.noise_sigma, true, ctx);
-    sure_plain = chain_sure(image, *probe, schedule_at(plain.x), p.noise_sigma, false, ctx);
+    if (plain.x == nm.x) {  // after the fallback: one schedule, so one pair of diffusions serves both
+      const MedianSure both = chain_sure_with_and_without_median(image, *probe, schedule_at(nm.x), p.noise_sigma, ctx);
+      sure_median = both.with_median, sure_plain = both.without;
+    } else {
+      sure_median = chain_sure(image, *probe, schedule_at(nm.x), p.noise_sigma, true, ctx);
+      sure_plain = chain_sure(image, *probe, schedule_at(plain.x), p.noise_sigma, false, ctx);
+    }
     median = sure_median < sure_plain;
     ctx.log(std::string("median ") + (median ? "kept" : "dropped") + ": estimated MSE on the image " +
             fmt(sure_median) + " with it, " + fmt(sure_plain) + " without (SURE over " + image.grid.describe() + ")");
     if (!median) nm = plain, median_scored = false;
-    ctx.progress(1.0);
   }
+  const double model_mse = nm.f;
+  double sure_start = 0, sure_refined = 0;
+  bool refined = false;
+  int sure_evaluations = 0;
+  const double coverage = probe ? sure_coverage(*probe, *in.truth) : 0.0;
+  if (probe && p.refine_evaluations > 0 && coverage < kMinSureCoverage) {
+    ctx.log("(lambda0, sigma0) not refined on the image: only " + fmt(100 * coverage) +
+            "% of the object (the pseudo ground truth above its background class) exceeds 3 sigma, and SURE, which "
+            "sees only those voxels, would trade the darker tissue for them");
+  } else if (probe && p.refine_evaluations > 0) {
+    // The model's optimum is only as good as the piecewise-constant pseudo truth is like the anatomy: at
+    // low noise, where the anatomy's texture matters most, it misses the truth's optimum (colin27 3D sigma 5:
+    // lambda0 1.01, sigma0 0 against 1.37, 0.36). SURE ranks (lambda0, sigma0) as the true MSE does over the
+    // voxels it sees, so where those are the whole object a short local search on it, from the model's
+    // optimum, closes that gap; on a centred cube, as two diffusions of a whole volume per step cost too much.
+    const Image image = optimisation_region(*in.image, "subvolume", -1, p.refine_subvolume_vox);
+    const SureProbe local = make_sure_probe(image, p.noise_sigma);
+    if (local.mask_voxels < kMinSureVoxels) {
+      ctx.log("warning: only " + std::to_string(local.mask_voxels) + " voxels of the image's centred " +
+              std::to_string(p.refine_subvolume_vox) + "-voxel cube exceed 3 sigma: the model's optimum is not " +
+              "refined (a larger refine_subvolume_vox sees more)");
+    } else {
+      const bool chain_median = median_allowed && median;  // the chain the graph runs (median_threshold)
+      int local_evaluations = 0;  // Nelder-Mead may pass its budget by the steps of its last iteration
+      auto sure = [&](const std::vector<double>& x) {
+        ctx.check_cancelled();
+        ctx.progress(0.8 + 0.2 * std::min(1.0, double(local_evaluations) / p.refine_evaluations));
+        const double f = chain_sure(image, local, schedule_at(x), p.noise_sigma, chain_median, null_context());
+        if (local_evaluations++ == 0) sure_start = f;  // Nelder-Mead evaluates its start first
+        return f;
+      };
+      const std::vector<double> x_model = nm.x;
+      const std::vector<double> refine_step{0.25, 0.25};  // +-28% in lambda0, a quarter mm in sigma0
+      const NelderMeadResult r = nelder_mead(sure, x_model, refine_step, lower, upper, p.refine_evaluations,
+                                             1e-3 * std::abs(model_mse), 1e-2);
+      sure_evaluations = local_evaluations;
+      refined = true;
+      sure_refined = r.f;
+      nm.x = r.x;
+      const DiffusionSchedule from = schedule_at(x_model), to = schedule_at(nm.x);
+      ctx.log("refined on the image by SURE over " + image.grid.describe() + ": lambda0 " + fmt(from.lambda0) + " -> " +
+              fmt(to.lambda0) + ", sigma0 " + fmt(from.sigma0_mm) + " -> " + fmt(to.sigma0_mm) +
+              " mm, estimated MSE " + fmt(sure_start) + " -> " + fmt(sure_refined) + " after " +
+              std::to_string(local_evaluations) + " evaluations");
+    }
+  }
+  ctx.progress(1.0);
   const DiffusionSchedule chosen = schedule_at(nm.x);
   const double lambda0 = chosen.lambda0, sigma0 = chosen.sigma0_mm;
   const bool improved = nm.f < mse_start;
   const bool on_boundary = std::abs(nm.x[0] - lower[0]) < 1e-3 || std::abs(nm.x[0] - upper[0]) < 1e-3 ||
                            (upper[1] > lower[1] && std::abs(nm.x[1] - upper[1]) < 1e-3);
-  ctx.log("optimised lambda0 = " + fmt(lambda0) + " intensity/mm, sigma0 = " + fmt(sigma0) + " mm: MSE " + fmt(nm.f) +
-          " (unfiltered " + fmt(mse_start) + ") after " + std::to_string(evaluations) + " diffusions on " +
-          noisy.grid.describe());
+  ctx.log("optimised lambda0 = " + fmt(lambda0) + " intensity/mm, sigma0 = " + fmt(sigma0) +
+          " mm: model MSE " + fmt(model_mse) + " (unfiltered " + fmt(mse_start) + ") after " +
+          std::to_string(evaluations) + " diffusions on " + noisy.grid.describe());
   if (!improved)
     ctx.log("warning: the optimiser could not improve on the unfiltered image (MSE " + fmt(mse_start) +
             "); the parameters returned do no better than no diffusion: check noise_sigma and the pseudo ground truth");
@@ -199,11 +258,16 @@ OptimiseParametersOut optimise_parameters_run(const OptimiseParametersIn& in, co
       .set("median", median ? 1.0 : 0.0)
       .set("on_boundary", on_boundary ? 1.0 : 0.0);
   if (decide) out->set("sure_median", sure_median, "intensity^2").set("sure_plain", sure_plain, "intensity^2");
+  if (probe) out->set("sure_coverage", coverage);
+  if (refined)
+    out->set("sure_start", sure_start, "intensity^2")
+        .set("sure_refined", sure_refined, "intensity^2")
+        .set("sure_evaluations", sure_evaluations);
   return {out};
 }
 
 NodeType optimise_parameters_node() {
-  return NodeSpec<OptimiseParametersIn, OptimiseParametersOut, OptimiseParametersParams>("denoise.optimise_parameters", 2)
+  return NodeSpec<OptimiseParametersIn, OptimiseParametersOut, OptimiseParametersParams>("denoise.optimise_parameters", 3)
       .doc("Finds the anisotropic diffusion's (lambda0, sigma0) minimising MSE(bias_correct(diffuse(noisy)), truth) "
            "(thesis 3.3.4, eq. 3.17): a grid_points^2 grid (lambda0 log-spaced in multiples of noise_sigma, sigma0 "
            "linear), evaluated in parallel, then Nelder-Mead from the best grid point. By default it works on the "
@@ -212,15 +276,23 @@ NodeType optimise_parameters_node() {
            "included, and falls back to the diffusion alone when that cannot beat the unfiltered model. Given the "
            "real image too, it also optimises the chain without the median and keeps the one whose MSE on the "
            "real image, estimated by Monte-Carlo SURE (Ramani, Blu & Unser 2008) over the voxels above 3 sigma, is "
-           "lower; output median says which (bind filter.median's apply to it). The schedule params must match "
+           "lower; output median says which (bind filter.median's apply to it). Then, where the voxels above 3 "
+           "sigma are at least 95% of the object (the pseudo ground truth above its background class), "
+           "Nelder-Mead refines (lambda0, sigma0) from the model's optimum for refine_evaluations steps of the "
+           "same SURE over a centred cube of the image and returns the refined pair (mse stays the model's); "
+           "where they are fewer SURE would favour the bright tissue, and the model's optimum is kept. The "
+           "schedule params must match "
            "the diffusion node's.")
       .input("noisy", &OptimiseParametersIn::noisy, "synthetic noisy model (denoise.synthetic_model)")
       .input("truth", &OptimiseParametersIn::truth, "its noise-free image (the FCM pseudo ground truth)")
       .optional_input("image", &OptimiseParametersIn::image,
-                      "the real noisy image: with median_threshold, decides by SURE whether the median helps")
+                      "the real noisy image: SURE on it decides whether the median helps (with median_threshold) and "
+                      "refines (lambda0, sigma0)")
       .output("params", &OptimiseParametersOut::params,
               "lambda0 (intensity/mm), sigma0 (mm), mse, mse_start, evaluations, improved, on_boundary, median_scored, "
-              "median (0 = SURE says drop the final median, else 1), sure_median and sure_plain (with image)")
+              "median (0 = SURE says drop the final median, else 1), sure_median and sure_plain (with image), "
+              "sure_coverage (share of the object above 3 sigma), sure_start, sure_refined and sure_evaluations (the "
+              "refinement's estimated MSE before and after, and its SURE evaluations of two diffusions each)")
       .param("noise_sigma", &OptimiseParametersParams::noise_sigma, "intensity", at_least(0.0), "Rician noise sd")
       .param("lambda0_per_sigma", &OptimiseParametersParams::lambda0_per_sigma, "1/mm", in_range(1e-6, 1e6),
              "[lo, hi] search range of lambda0 / noise_sigma")
@@ -235,6 +307,10 @@ NodeType optimise_parameters_node() {
       .param("subvolume_vox", &OptimiseParametersParams::subvolume_vox, "vox", in_range(4, 100000), "cube edge")
       .param("median_threshold", &OptimiseParametersParams::median_threshold, "intensity", any_value(),
              "include the final 3^d median in the score when noise_sigma exceeds it; <= 0 = never (thesis)")
+      .param("refine_evaluations", &OptimiseParametersParams::refine_evaluations, "", in_range(0, 1000),
+             "with image: SURE evaluations of the local refinement on the image; 0 = the model's optimum (thesis)")
+      .param("refine_subvolume_vox", &OptimiseParametersParams::refine_subvolume_vox, "vox", in_range(8, 100000),
+             "edge of the centred cube of the image SURE refines on (a 2D image: whole)")
       .param("alpha", &OptimiseParametersParams::alpha, "mm^2", in_range(0.0, 1e6), "lambda decay time")
       .param("beta", &OptimiseParametersParams::beta, "mm^2", in_range(0.0, 1e6), "sigma ramp length; 0 = constant")
       .param("m", &OptimiseParametersParams::m, "", in_range(1, 6), "Weickert exponent")

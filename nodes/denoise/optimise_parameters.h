@@ -1,5 +1,6 @@
 // denoise.optimise_parameters: (lambda0, sigma0) minimising the MSE of the bias-corrected diffusion of the
-// synthetic model against its pseudo ground truth (thesis 3.3.4): a coarse grid, then Nelder-Mead.
+// synthetic model against its pseudo ground truth (thesis 3.3.4): a coarse grid, then Nelder-Mead; given
+// the real image, SURE on it decides the final median and, at low noise, refines the pair.
 #pragma once
 #include <memory>
 #include <string>
@@ -28,6 +29,10 @@ struct OptimiseParametersParams {
   /// Score the chain's final output: the 3^d median follows the bias correction when noise_sigma >
   /// median_threshold (as filter.median does in the graph); <= 0 never (the thesis's objective, eq. 3.17).
   double median_threshold = 0.0;
+  /// With the real image: Nelder-Mead on the chain's SURE over a centred cube of the image, from the
+  /// model's optimum, for this many evaluations (two diffusions each); 0 = keep the model's optimum (thesis).
+  int refine_evaluations = 12;
+  int refine_subvolume_vox = 96;  ///< edge of that cube (a 2D image is used whole)
   // The diffusion schedule: keep these equal to the denoise.anisotropic_diffusion node's.
   double alpha = 10.0, beta = 0.0;
   int m = 1;

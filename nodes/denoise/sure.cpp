@@ -1,5 +1,7 @@
 #include "nodes/denoise/sure.h"
 
+#include <algorithm>
+
 #include "nodes/denoise/local_stats.h"
 #include "nodes/denoise/rician.h"
 #include "nodes/filter/median.h"
@@ -39,10 +41,20 @@ SureProbe make_sure_probe(const Image& noisy, double sigma) {
   return p;
 }
 
-double chain_sure(const Image& noisy, const SureProbe& probe, const DiffusionSchedule& s, double sigma, bool median,
-                  const Context& ctx) {
-  const Image d = diffusion_chain(noisy, s, sigma, median, ctx);
-  const Image dp = diffusion_chain(probe.perturbed, s, sigma, median, ctx);
+double sure_coverage(const SureProbe& probe, const Image& pseudo_truth) {
+  const auto& t = pseudo_truth.data;
+  if (t.empty()) return 0.0;
+  const float background = *std::min_element(t.begin(), t.end());
+  std::int64_t object = 0, seen = 0;
+  for (std::size_t v = 0; v < t.size(); ++v)
+    if (t[v] > background) ++object, seen += probe.mask[v];
+  return object > 0 ? double(seen) / double(object) : 0.0;
+}
+
+namespace {
+
+// SURE from the chain's outputs on the image (d) and on its perturbed copy (dp).
+double sure_of(const Image& noisy, const SureProbe& probe, const Image& d, const Image& dp, double sigma) {
   enum { kN, kResidual, kDivergence, kWidth };
   const auto sums = ordered_sums(static_cast<std::int64_t>(noisy.data.size()), 1 << 16, kWidth,
                                  [&](std::int64_t lo, std::int64_t hi, double* o) {
@@ -57,6 +69,21 @@ double chain_sure(const Image& noisy, const SureProbe& probe, const DiffusionSch
   if (sums[kN] < 1) return 0.0;
   const double s2 = sigma * sigma;
   return sums[kResidual] / sums[kN] - s2 + 2 * s2 * sums[kDivergence] / (probe.epsilon * sums[kN]);
+}
+
+}  // namespace
+
+double chain_sure(const Image& noisy, const SureProbe& probe, const DiffusionSchedule& s, double sigma, bool median,
+                  const Context& ctx) {
+  return sure_of(noisy, probe, diffusion_chain(noisy, s, sigma, median, ctx),
+                 diffusion_chain(probe.perturbed, s, sigma, median, ctx), sigma);
+}
+
+MedianSure chain_sure_with_and_without_median(const Image& noisy, const SureProbe& probe, const DiffusionSchedule& s,
+                                              double sigma, const Context& ctx) {
+  const Image d = diffusion_chain(noisy, s, sigma, false, ctx);
+  const Image dp = diffusion_chain(probe.perturbed, s, sigma, false, ctx);
+  return {sure_of(noisy, probe, filter::median3(d), filter::median3(dp), sigma), sure_of(noisy, probe, d, dp, sigma)};
 }
 
 }  // namespace mf::nodes::denoise

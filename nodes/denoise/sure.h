@@ -1,5 +1,6 @@
 // Monte-Carlo SURE (Ramani, Blu & Unser 2008): the MSE of a denoising chain against the unknown truth,
-// estimated from the noisy image alone. The optimiser uses it to decide whether the final median helps.
+// estimated from the noisy image alone. The optimiser uses it to decide whether the final median helps and
+// to refine (lambda0, sigma0) on the image itself.
 #pragma once
 #include <cstdint>
 #include <vector>
@@ -28,10 +29,22 @@ Image diffusion_chain(const Image& in, const DiffusionSchedule& s, double sigma,
 /// exceeds ~3 sigma, so the mask keeps those voxels (the head, not the air).
 SureProbe make_sure_probe(const Image& noisy, double sigma);
 
+/// The share of the object (the voxels of `pseudo_truth` above its lowest class, the background) inside
+/// the probe's mask: the part of the image whose MSE SURE estimates. Same grid as the probe's image.
+double sure_coverage(const SureProbe& probe, const Image& pseudo_truth);
+
 /// SURE of bias_correct(diffuse(I, s), sigma), followed by the 3^d median when `median`, over the probe's
 /// mask: (1/n) sum (D(I) - I)^2 - sigma^2 + (2 sigma^2 / n) b . (D(I + eps b) - D(I)) / eps. Two
 /// diffusions of the whole image.
 double chain_sure(const Image& noisy, const SureProbe& probe, const DiffusionSchedule& s, double sigma, bool median,
                   const Context& ctx);
+
+struct MedianSure {
+  double with_median = 0, without = 0;
+};
+
+/// Both of chain_sure's answers for one schedule from one pair of diffusions.
+MedianSure chain_sure_with_and_without_median(const Image& noisy, const SureProbe& probe, const DiffusionSchedule& s,
+                                              double sigma, const Context& ctx);
 
 }  // namespace mf::nodes::denoise

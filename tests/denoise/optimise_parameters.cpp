@@ -7,6 +7,7 @@
 #include "nodes/denoise/diffusion.h"
 #include "nodes/denoise/nelder_mead.h"
 #include "nodes/denoise/rician.h"
+#include "nodes/denoise/sure.h"
 #include "nodes/filter/median.h"
 #include "phantoms.h"
 
@@ -183,6 +184,7 @@ TEST_CASE("given the real image, the optimiser keeps the median only where SURE 
   p.grid_points = 3;
   p.max_evaluations = 10;
   p.median_threshold = 5;
+  p.refine_evaluations = 0;  // the decision alone: the returned parameters are the ones it compared
   auto decide = [&](const Image& real, double& mse_median, double& mse_plain) {
     auto image = std::make_shared<Image>(add_rician_noise(real, sigma, 42));
     const auto out = optimise_parameters_run({model, truth, image}, p, null_context()).params;
@@ -223,4 +225,86 @@ TEST_CASE("an image too dark for SURE keeps the median and says why", "[optimise
   bool said = false;
   for (const auto& l : ctx.lines) said |= l.rfind("warning: only 0 voxels of the image exceed 3 sigma (36)", 0) == 0;
   CHECK(said);
+}
+
+namespace {
+
+// The chain's true MSE on `real` from `image` with the optimiser's parameters (no median: threshold 0).
+double chain_mse(const Scalars& params, const Image& image, const Image& real, double sigma) {
+  DiffusionSchedule s;
+  s.scheme = Scheme::aos;
+  s.lambda0 = *params.get("lambda0");
+  s.sigma0_mm = *params.get("sigma0");
+  return test::mse(diffusion_chain(image, s, sigma, false, null_context()), real);
+}
+
+}  // namespace
+
+TEST_CASE("given the real image, SURE refines (lambda0, sigma0) towards the image's own optimum", "[optimise]") {
+  // The model knows only the blocks; the real anatomy also has a fine texture the piecewise-constant
+  // model lacks, so the model's optimum over-smooths it. Every class is far above 3 sigma: SURE sees all.
+  const Image blocks = test::class_phantom(96, false, 80, 140, 200);
+  Image real = blocks;
+  for (std::int64_t j = 0; j < 96; ++j)
+    for (std::int64_t i = 0; i < 96; ++i)
+      if (blocks.at(i, j, 0) > 0) real.data[real.grid.index(i, j, 0)] += float(12 * std::sin(1.3 * i) * std::cos(0.9 * j));
+  const double sigma = 8;
+  auto model = std::make_shared<Image>(add_rician_noise(blocks, sigma, 51));
+  auto truth = std::make_shared<Image>(blocks);
+  auto image = std::make_shared<Image>(add_rician_noise(real, sigma, 52));
+  OptimiseParametersParams p;
+  p.noise_sigma = sigma;
+  p.grid_points = 4;
+  p.max_evaluations = 20;
+  p.refine_evaluations = 0;
+  const auto from_model = optimise_parameters_run({model, truth, image}, p, null_context()).params;
+  CHECK_FALSE(from_model->get("sure_start"));
+  p.refine_evaluations = 12;
+  RecordingContext ctx;
+  const auto refined = optimise_parameters_run({model, truth, image}, p, ctx).params;
+  REQUIRE(refined->get("sure_start"));
+  CHECK(*refined->get("sure_coverage") > 0.95);
+  CHECK(*refined->get("sure_refined") < *refined->get("sure_start"));
+  CHECK(*refined->get("mse") == *from_model->get("mse"));  // mse stays the model's
+  const double before = chain_mse(*from_model, *image, real, sigma), after = chain_mse(*refined, *image, real, sigma);
+  INFO("true MSE " << before << " with the model's optimum, " << after << " refined");
+  CHECK(after < 0.97 * before);
+  bool said = false;
+  for (const auto& l : ctx.lines) said |= l.rfind("refined on the image by SURE over", 0) == 0;
+  CHECK(said);
+}
+
+TEST_CASE("SURE does not refine when tissue darker than 3 sigma is more than 5% of the object", "[optimise]") {
+  const double sigma = 20;  // 3 sigma = 60: the class of 40 is invisible to SURE
+  const Image truth = test::class_phantom(64, false, 40, 140, 200);
+  auto model = std::make_shared<Image>(add_rician_noise(truth, sigma, 53));
+  auto image = std::make_shared<Image>(add_rician_noise(truth, sigma, 54));
+  OptimiseParametersParams p;
+  p.noise_sigma = sigma;
+  p.grid_points = 3;
+  p.max_evaluations = 5;
+  RecordingContext ctx;
+  const auto out = optimise_parameters_run({model, std::make_shared<Image>(truth), image}, p, ctx).params;
+  CHECK(*out->get("sure_coverage") < 0.95);
+  CHECK_FALSE(out->get("sure_start"));
+  bool said = false;
+  for (const auto& l : ctx.lines) said |= l.rfind("(lambda0, sigma0) not refined on the image: only ", 0) == 0;
+  CHECK(said);
+}
+
+TEST_CASE("the real image must share the pseudo ground truth's grid", "[optimise][errors]") {
+  auto truth = std::make_shared<Image>(test::class_phantom(16, false, 60, 120, 200));
+  auto image = std::make_shared<Image>(test::class_phantom(20, false, 60, 120, 200));
+  OptimiseParametersParams p;
+  p.noise_sigma = 10;
+  p.grid_points = 2;
+  p.max_evaluations = 0;
+  try {
+    optimise_parameters_run({truth, truth, image}, p, null_context());
+    FAIL("no error");
+  } catch (const Error& e) {
+    CHECK(std::string(e.what()).rfind("the real image (", 0) == 0);
+    CHECK(std::string(e.what()).find("are not on the same grid") != std::string::npos);
+    CHECK(e.help() == "connect the image the pseudo ground truth was classified from");
+  }
 }
