@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <optional>
 
 #include "nodes/denoise/diffusion.h"
@@ -49,6 +50,50 @@ double mse(const Image& a, const Image& b) {
     return acc;
   });
   return s / static_cast<double>(std::max<std::size_t>(a.data.size(), 1));
+}
+
+struct SureRefinement {
+  std::vector<double> x;          ///< refined search point
+  double start = 0, refined = 0;  ///< SURE at the model's optimum and at x
+  int evaluations = 0;
+  std::string region;  ///< the grid SURE was summed over
+};
+
+// The model's optimum is only as good as the piecewise-constant pseudo truth is like the anatomy: at low
+// noise, where the anatomy's texture matters most, it misses the truth's optimum (colin27 3D sigma 5:
+// lambda0 1.01, sigma0 0 against 1.37, 0.36). SURE ranks (lambda0, sigma0) as the true MSE does over the
+// voxels it sees, so where those are the whole object a short Nelder-Mead on it from the model's optimum
+// closes that gap; on a centred cube, as two diffusions of a whole volume per step would cost too much.
+// Nothing when the cube has too few voxels above 3 sigma (said in the log).
+std::optional<SureRefinement> refine_by_sure(const Image& image_whole, const OptimiseParametersParams& p,
+                                             const std::function<DiffusionSchedule(const std::vector<double>&)>& at,
+                                             const std::vector<double>& x_model, const std::vector<double>& lower,
+                                             const std::vector<double>& upper, bool median, double model_mse,
+                                             const Context& ctx) {
+  const Image image = optimisation_region(image_whole, "subvolume", -1, p.refine_subvolume_vox);
+  const SureProbe probe = make_sure_probe(image, p.noise_sigma);
+  if (probe.mask_voxels < kMinSureVoxels) {
+    ctx.log("warning: only " + std::to_string(probe.mask_voxels) + " voxels of the image's centred " +
+            std::to_string(p.refine_subvolume_vox) + "-voxel cube exceed 3 sigma: the model's optimum is not " +
+            "refined (a larger refine_subvolume_vox sees more)");
+    return std::nullopt;
+  }
+  SureRefinement r;
+  auto sure = [&](const std::vector<double>& x) {
+    ctx.check_cancelled();
+    ctx.progress(0.8 + 0.2 * std::min(1.0, double(r.evaluations) / p.refine_evaluations));
+    const double f = chain_sure(image, probe, at(x), p.noise_sigma, median, null_context());
+    if (r.evaluations++ == 0) r.start = f;  // Nelder-Mead evaluates its start first
+    return f;
+  };
+  const std::vector<double> step{0.25, 0.25};  // +-28% in lambda0, a quarter mm in sigma0
+  // Nelder-Mead may pass its budget by the steps of its last iteration.
+  const NelderMeadResult nm =
+      nelder_mead(sure, x_model, step, lower, upper, p.refine_evaluations, 1e-3 * std::abs(model_mse), 1e-2);
+  r.x = nm.x;
+  r.refined = nm.f;
+  r.region = image.grid.describe();
+  return r;
 }
 
 }  // namespace
@@ -186,49 +231,22 @@ OptimiseParametersOut optimise_parameters_run(const OptimiseParametersIn& in, co
     if (!median) nm = plain, median_scored = false;
   }
   const double model_mse = nm.f;
-  double sure_start = 0, sure_refined = 0;
-  bool refined = false;
-  int sure_evaluations = 0;
+  std::optional<SureRefinement> refinement;
   const double coverage = probe ? sure_coverage(*probe, *in.truth) : 0.0;
   if (probe && p.refine_evaluations > 0 && coverage < kMinSureCoverage) {
     ctx.log("(lambda0, sigma0) not refined on the image: only " + fmt(100 * coverage) +
             "% of the object (the pseudo ground truth above its background class) exceeds 3 sigma, and SURE, which "
             "sees only those voxels, would trade the darker tissue for them");
   } else if (probe && p.refine_evaluations > 0) {
-    // The model's optimum is only as good as the piecewise-constant pseudo truth is like the anatomy: at
-    // low noise, where the anatomy's texture matters most, it misses the truth's optimum (colin27 3D sigma 5:
-    // lambda0 1.01, sigma0 0 against 1.37, 0.36). SURE ranks (lambda0, sigma0) as the true MSE does over the
-    // voxels it sees, so where those are the whole object a short local search on it, from the model's
-    // optimum, closes that gap; on a centred cube, as two diffusions of a whole volume per step cost too much.
-    const Image image = optimisation_region(*in.image, "subvolume", -1, p.refine_subvolume_vox);
-    const SureProbe local = make_sure_probe(image, p.noise_sigma);
-    if (local.mask_voxels < kMinSureVoxels) {
-      ctx.log("warning: only " + std::to_string(local.mask_voxels) + " voxels of the image's centred " +
-              std::to_string(p.refine_subvolume_vox) + "-voxel cube exceed 3 sigma: the model's optimum is not " +
-              "refined (a larger refine_subvolume_vox sees more)");
-    } else {
-      const bool chain_median = median_allowed && median;  // the chain the graph runs (median_threshold)
-      int local_evaluations = 0;  // Nelder-Mead may pass its budget by the steps of its last iteration
-      auto sure = [&](const std::vector<double>& x) {
-        ctx.check_cancelled();
-        ctx.progress(0.8 + 0.2 * std::min(1.0, double(local_evaluations) / p.refine_evaluations));
-        const double f = chain_sure(image, local, schedule_at(x), p.noise_sigma, chain_median, null_context());
-        if (local_evaluations++ == 0) sure_start = f;  // Nelder-Mead evaluates its start first
-        return f;
-      };
-      const std::vector<double> x_model = nm.x;
-      const std::vector<double> refine_step{0.25, 0.25};  // +-28% in lambda0, a quarter mm in sigma0
-      const NelderMeadResult r = nelder_mead(sure, x_model, refine_step, lower, upper, p.refine_evaluations,
-                                             1e-3 * std::abs(model_mse), 1e-2);
-      sure_evaluations = local_evaluations;
-      refined = true;
-      sure_refined = r.f;
-      nm.x = r.x;
-      const DiffusionSchedule from = schedule_at(x_model), to = schedule_at(nm.x);
-      ctx.log("refined on the image by SURE over " + image.grid.describe() + ": lambda0 " + fmt(from.lambda0) + " -> " +
+    const bool chain_median = median_allowed && median;  // the chain the graph runs (median_threshold)
+    if (auto r = refine_by_sure(*in.image, p, schedule_at, nm.x, lower, upper, chain_median, model_mse, ctx)) {
+      const DiffusionSchedule from = schedule_at(nm.x), to = schedule_at(r->x);
+      ctx.log("refined on the image by SURE over " + r->region + ": lambda0 " + fmt(from.lambda0) + " -> " +
               fmt(to.lambda0) + ", sigma0 " + fmt(from.sigma0_mm) + " -> " + fmt(to.sigma0_mm) +
-              " mm, estimated MSE " + fmt(sure_start) + " -> " + fmt(sure_refined) + " after " +
-              std::to_string(local_evaluations) + " evaluations");
+              " mm, estimated MSE " + fmt(r->start) + " -> " + fmt(r->refined) + " after " +
+              std::to_string(r->evaluations) + " evaluations");
+      nm.x = r->x;
+      refinement = *r;
     }
   }
   ctx.progress(1.0);
@@ -259,10 +277,10 @@ OptimiseParametersOut optimise_parameters_run(const OptimiseParametersIn& in, co
       .set("on_boundary", on_boundary ? 1.0 : 0.0);
   if (decide) out->set("sure_median", sure_median, "intensity^2").set("sure_plain", sure_plain, "intensity^2");
   if (probe) out->set("sure_coverage", coverage);
-  if (refined)
-    out->set("sure_start", sure_start, "intensity^2")
-        .set("sure_refined", sure_refined, "intensity^2")
-        .set("sure_evaluations", sure_evaluations);
+  if (refinement)
+    out->set("sure_start", refinement->start, "intensity^2")
+        .set("sure_refined", refinement->refined, "intensity^2")
+        .set("sure_evaluations", refinement->evaluations);
   return {out};
 }
 
