@@ -71,13 +71,15 @@ std::optional<SureRefinement> refine_by_sure(const Image& image_whole, const Opt
                                              const std::vector<double>& upper, bool median, double model_mse,
                                              const Context& ctx) {
   const Image image = optimisation_region(image_whole, "subvolume", -1, p.refine_subvolume_vox);
-  const SureProbe probe = make_sure_probe(image, p.noise_sigma);
-  if (probe.mask_voxels < kMinSureVoxels) {
-    ctx.log("warning: only " + std::to_string(probe.mask_voxels) + " voxels of the image's centred " +
+  std::vector<std::uint8_t> mask = sure_mask(image, p.noise_sigma);
+  const auto seen = std::count(mask.begin(), mask.end(), std::uint8_t{1});
+  if (seen < kMinSureVoxels) {
+    ctx.log("warning: only " + std::to_string(seen) + " voxels of the image's centred " +
             std::to_string(p.refine_subvolume_vox) + "-voxel cube exceed 3 sigma: the model's optimum is not " +
             "refined (a larger refine_subvolume_vox sees more)");
     return std::nullopt;
   }
+  const SureProbe probe = make_sure_probe(image, p.noise_sigma, std::move(mask));
   SureRefinement r;
   auto sure = [&](const std::vector<double>& x) {
     ctx.check_cancelled();
@@ -185,21 +187,24 @@ OptimiseParametersOut optimise_parameters_run(const OptimiseParametersIn& in, co
 
   const bool median_allowed = p.median_threshold > 0 && p.noise_sigma > p.median_threshold;
   bool median_scored = median_allowed;
-  std::optional<SureProbe> probe;
+  std::vector<std::uint8_t> mask;  // the voxels SURE sees on the whole image; empty = no SURE
   if (in.image && (median_allowed || p.refine_evaluations > 0)) {
     if (!in.image->grid.same_geometry(in.truth->grid, 1e-4))
       throw Error("the real image (" + in.image->grid.describe() + ") and the pseudo ground truth (" +
                       in.truth->grid.describe() + ") are not on the same grid",
                   "connect the image the pseudo ground truth was classified from");
-    probe = make_sure_probe(*in.image, p.noise_sigma);
-    if (probe->mask_voxels < kMinSureVoxels) {
-      ctx.log("warning: only " + std::to_string(probe->mask_voxels) + " voxels of the image exceed 3 sigma (" +
+    mask = sure_mask(*in.image, p.noise_sigma);
+    const auto seen = std::count(mask.begin(), mask.end(), std::uint8_t{1});
+    if (seen < kMinSureVoxels) {
+      ctx.log("warning: only " + std::to_string(seen) + " voxels of the image exceed 3 sigma (" +
               fmt(3 * p.noise_sigma) + "), too few for SURE: the median is kept, as the threshold rule says, and " +
               "the model's optimum is not refined");
-      probe.reset();
+      mask.clear();
     }
   }
-  const bool decide = probe.has_value() && median_allowed;
+  const bool sure_usable = !mask.empty();
+  const double coverage = sure_usable ? sure_coverage(mask, *in.truth) : 0.0;
+  const bool decide = sure_usable && median_allowed;
   NelderMeadResult nm = search(median_scored, 0.0, decide ? 0.4 : median_scored ? 0.5 : 1.0);
   if (median_scored && !(nm.f < mse_start)) {
     // On the synthetic model the median alone costs more than any diffusion before it removes (it happens
@@ -218,12 +223,13 @@ OptimiseParametersOut optimise_parameters_run(const OptimiseParametersIn& in, co
     // each with its own optimum, are scored on the real image by SURE, which needs no truth.
     const NelderMeadResult plain = median_scored ? search(false, 0.4, 0.8) : nm;
     const Image& image = *in.image;
+    const SureProbe probe = make_sure_probe(image, p.noise_sigma, std::move(mask));
     if (plain.x == nm.x) {  // after the fallback: one schedule, so one pair of diffusions serves both
-      const MedianSure both = chain_sure_with_and_without_median(image, *probe, schedule_at(nm.x), p.noise_sigma, ctx);
+      const MedianSure both = chain_sure_with_and_without_median(image, probe, schedule_at(nm.x), p.noise_sigma, ctx);
       sure_median = both.with_median, sure_plain = both.without;
     } else {
-      sure_median = chain_sure(image, *probe, schedule_at(nm.x), p.noise_sigma, true, ctx);
-      sure_plain = chain_sure(image, *probe, schedule_at(plain.x), p.noise_sigma, false, ctx);
+      sure_median = chain_sure(image, probe, schedule_at(nm.x), p.noise_sigma, true, ctx);
+      sure_plain = chain_sure(image, probe, schedule_at(plain.x), p.noise_sigma, false, ctx);
     }
     median = sure_median < sure_plain;
     ctx.log(std::string("median ") + (median ? "kept" : "dropped") + ": estimated MSE on the image " +
@@ -232,12 +238,11 @@ OptimiseParametersOut optimise_parameters_run(const OptimiseParametersIn& in, co
   }
   const double model_mse = nm.f;
   std::optional<SureRefinement> refinement;
-  const double coverage = probe ? sure_coverage(*probe, *in.truth) : 0.0;
-  if (probe && p.refine_evaluations > 0 && coverage < kMinSureCoverage) {
+  if (sure_usable && p.refine_evaluations > 0 && coverage < kMinSureCoverage) {
     ctx.log("(lambda0, sigma0) not refined on the image: only " + fmt(100 * coverage) +
             "% of the object (the pseudo ground truth above its background class) exceeds 3 sigma, and SURE, which "
             "sees only those voxels, would trade the darker tissue for them");
-  } else if (probe && p.refine_evaluations > 0) {
+  } else if (sure_usable && p.refine_evaluations > 0) {
     const bool chain_median = median_allowed && median;  // the chain the graph runs (median_threshold)
     if (auto r = refine_by_sure(*in.image, p, schedule_at, nm.x, lower, upper, chain_median, model_mse, ctx)) {
       const DiffusionSchedule from = schedule_at(nm.x), to = schedule_at(r->x);
@@ -276,7 +281,7 @@ OptimiseParametersOut optimise_parameters_run(const OptimiseParametersIn& in, co
       .set("median", median ? 1.0 : 0.0)
       .set("on_boundary", on_boundary ? 1.0 : 0.0);
   if (decide) out->set("sure_median", sure_median, "intensity^2").set("sure_plain", sure_plain, "intensity^2");
-  if (probe) out->set("sure_coverage", coverage);
+  if (sure_usable) out->set("sure_coverage", coverage);
   if (refinement)
     out->set("sure_start", refinement->start, "intensity^2")
         .set("sure_refined", refinement->refined, "intensity^2")

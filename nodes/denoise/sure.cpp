@@ -20,34 +20,40 @@ Image diffusion_chain(const Image& in, const DiffusionSchedule& s, double sigma,
   return median ? filter::median3(out) : out;
 }
 
-SureProbe make_sure_probe(const Image& noisy, double sigma) {
+std::vector<std::uint8_t> sure_mask(const Image& noisy, double sigma) {
+  const auto& sp = noisy.grid.spacing;
+  const Image smooth = gaussian_blur(noisy, {sp[0], sp[1], sp[2]});
+  std::vector<std::uint8_t> mask(noisy.data.size());
+  for (std::size_t v = 0; v < mask.size(); ++v) mask[v] = smooth.data[v] > 3 * sigma ? 1 : 0;
+  return mask;
+}
+
+SureProbe make_sure_probe(const Image& noisy, double sigma, std::vector<std::uint8_t> mask) {
   SureProbe p;
   p.epsilon = 0.05 * sigma;
   p.perturbed = noisy;
   p.direction.resize(noisy.data.size());
-  for (std::size_t v = 0; v < noisy.data.size(); ++v) {
-    double z1, z2;
-    normal_pair(kProbeSeed, v, z1, z2);
-    p.direction[v] = static_cast<float>(z1);
-    p.perturbed.data[v] += static_cast<float>(p.epsilon * z1);
-  }
-  const auto& sp = noisy.grid.spacing;
-  const Image smooth = gaussian_blur(noisy, {sp[0], sp[1], sp[2]});
-  p.mask.resize(noisy.data.size());
-  for (std::size_t v = 0; v < noisy.data.size(); ++v) {
-    p.mask[v] = smooth.data[v] > 3 * sigma ? 1 : 0;
-    p.mask_voxels += p.mask[v];
-  }
+  // Each voxel's deviate depends on its index alone, so the probe is the same for any thread count.
+  parallel_for(0, static_cast<std::int64_t>(noisy.data.size()), 1 << 16, [&](std::int64_t lo, std::int64_t hi) {
+    for (std::int64_t v = lo; v < hi; ++v) {
+      double z1, z2;
+      normal_pair(kProbeSeed, static_cast<std::uint64_t>(v), z1, z2);
+      p.direction[v] = static_cast<float>(z1);
+      p.perturbed.data[v] += static_cast<float>(p.epsilon * z1);
+    }
+  });
+  p.mask = std::move(mask);
+  p.mask_voxels = std::count(p.mask.begin(), p.mask.end(), std::uint8_t{1});
   return p;
 }
 
-double sure_coverage(const SureProbe& probe, const Image& pseudo_truth) {
+double sure_coverage(const std::vector<std::uint8_t>& mask, const Image& pseudo_truth) {
   const auto& t = pseudo_truth.data;
   if (t.empty()) return 0.0;
   const float background = *std::min_element(t.begin(), t.end());
   std::int64_t object = 0, seen = 0;
   for (std::size_t v = 0; v < t.size(); ++v)
-    if (t[v] > background) ++object, seen += probe.mask[v];
+    if (t[v] > background) ++object, seen += mask[v];
   return object > 0 ? double(seen) / double(object) : 0.0;
 }
 

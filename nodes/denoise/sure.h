@@ -17,7 +17,7 @@ struct SureProbe {
   Image perturbed;
   std::vector<float> direction;    ///< b
   double epsilon = 0;              ///< 0.05 sigma: small against the noise, large against float rounding
-  std::vector<std::uint8_t> mask;  ///< where the 1-voxel-smoothed image exceeds 3 sigma
+  std::vector<std::uint8_t> mask;  ///< sure_mask: the voxels summed over
   std::int64_t mask_voxels = 0;
 };
 
@@ -25,13 +25,16 @@ struct SureProbe {
 /// optimiser scores, on the synthetic model against its truth and on the real image by SURE.
 Image diffusion_chain(const Image& in, const DiffusionSchedule& s, double sigma, bool median, const Context& ctx);
 
-/// SURE assumes Gaussian noise of sd sigma; magnitude (Rician) noise is close to it where the signal
-/// exceeds ~3 sigma, so the mask keeps those voxels (the head, not the air).
-SureProbe make_sure_probe(const Image& noisy, double sigma);
+/// Where the 1-voxel-smoothed image exceeds 3 sigma: SURE assumes Gaussian noise of sd sigma, and
+/// magnitude (Rician) noise is close to it there (the head, not the air).
+std::vector<std::uint8_t> sure_mask(const Image& noisy, double sigma);
+
+/// The probe of `noisy` summing over `mask` (sure_mask of the same image).
+SureProbe make_sure_probe(const Image& noisy, double sigma, std::vector<std::uint8_t> mask);
 
 /// The share of the object (the voxels of `pseudo_truth` above its lowest class, the background) inside
-/// the probe's mask: the part of the image whose MSE SURE estimates. Same grid as the probe's image.
-double sure_coverage(const SureProbe& probe, const Image& pseudo_truth);
+/// `mask`: the part of the image whose MSE SURE estimates. Same grid as the mask's image.
+double sure_coverage(const std::vector<std::uint8_t>& mask, const Image& pseudo_truth);
 
 /// SURE of bias_correct(diffuse(I, s), sigma), followed by the 3^d median when `median`, over the probe's
 /// mask: (1/n) sum (D(I) - I)^2 - sigma^2 + (2 sigma^2 / n) b . (D(I + eps b) - D(I)) / eps. Two
