@@ -8,6 +8,7 @@
 
 #include "framework/cache.h"
 #include "framework/graph.h"
+#include "framework/memory_limit.h"
 #include "framework/plugin.h"
 #include "framework/progress.h"
 #include "framework/registry.h"
@@ -115,6 +116,9 @@ int main(int argc, char** argv) {
   Common c;
   app.add_option("--cache", c.cache_dir, "cache folder (default $MORPHFLOW_CACHE or ~/.cache/morphflow)");
   app.add_option("--plugin", c.plugins, "load a node plugin (.so); also $MORPHFLOW_PLUGIN_PATH")->allow_extra_args(false);
+  std::string max_memory;
+  app.add_option("--max-memory", max_memory,
+                 "largest allocation a file may ask for, e.g. 8G (default: the machine's available memory)");
   app.set_version_flag("--version", MORPHFLOW_VERSION);
 
   std::string graph;
@@ -171,6 +175,12 @@ int main(int argc, char** argv) {
 
   CLI11_PARSE(app, argc, argv);
   try {
+    if (!max_memory.empty()) {
+      auto limit = mf::parse_size(max_memory);
+      if (!limit || *limit == 0)
+        throw mf::Error("--max-memory " + max_memory + " is not a size", "write e.g. 500M, 8G or a number of bytes");
+      mf::set_max_memory(*limit);
+    }
     mf::Registry reg;
     load_registry(reg, c);
     if (*run) return run_graph(reg, graph, c);
