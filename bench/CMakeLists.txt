@@ -2,3 +2,5 @@
 add_executable(bench_framework framework_bench.cpp)
 target_link_libraries(bench_framework PRIVATE mf_nodes mf_framework)
 add_subdirectory(denoise)
+add_executable(bench_mrf register/mrf_bench.cpp)
+target_link_libraries(bench_mrf PRIVATE mf_nodes mf_framework)
