@@ -66,6 +66,7 @@ struct InputSlot {
   std::string name, type;
   std::filesystem::path path;  ///< absolute
   ReadOptions options;
+  SourceLoc path_loc;  ///< where the file was named: a graph's 'default:' or "--input NAME"
 };
 
 struct OutputSlot {
@@ -73,6 +74,7 @@ struct OutputSlot {
   std::string variant;
   Source from;
   std::filesystem::path path;  ///< absolute; empty = not written to a file
+  SourceLoc path_loc;          ///< where the path was named: the graph's 'path:' or "--output NAME"
 };
 
 struct Pipeline {
@@ -98,5 +100,14 @@ struct Overrides {
 /// Loads, expands and validates a graph file. Throws GraphError listing every problem.
 Pipeline load_pipeline(const Registry& registry, const std::filesystem::path& graph_file,
                        const Overrides& overrides = {});
+
+/// The files a run would write, one line each for `plan`: "write  NAME -> /absolute/path" (with
+/// " (VARIANT)" after the name when the graph has several), so a path that climbs out of the graph's
+/// folder is seen before anything is written there.
+std::vector<std::string> plan_outputs(const Pipeline& pipeline);
+
+/// The node's cross-param check once its bound params are known (the executor calls it before running
+/// the node; at load time the check saw those params as unknown). Throws mf::Error naming the bound values.
+void validate_bound_params(const Pipeline& pipeline, int instance, const std::vector<ParamValue>& values);
 
 }  // namespace mf

@@ -42,7 +42,7 @@ struct NodeDecl {
 
 struct OutputDecl {
   std::string name, from, path;
-  SourceLoc loc, from_loc;
+  SourceLoc loc, from_loc, path_loc;
 };
 
 /// One node's change in a variant: a new type (params replaced) and/or param overrides.

@@ -41,12 +41,13 @@ const GraphDoc& Expander::doc_for(const fs::path& file) {
   return it->second;
 }
 
-int Expander::input_slot(const std::string& name, const std::string& type, const fs::path& path, const ReadOptions& options) {
+int Expander::input_slot(const std::string& name, const std::string& type, const fs::path& path, const ReadOptions& options,
+                          const SourceLoc& path_loc) {
   for (std::size_t i = 0; i < pipe_.inputs.size(); ++i) {
     const auto& s = pipe_.inputs[i];
     if (s.path == path && s.type == type && s.options == options) return static_cast<int>(i);
   }
-  pipe_.inputs.push_back({name, type, path, options});
+  pipe_.inputs.push_back({name, type, path, options, path_loc});
   return static_cast<int>(pipe_.inputs.size() - 1);
 }
 
@@ -115,26 +116,48 @@ bool Expander::expand_node(Scope& scope, const NodeDecl& decl) {
 }
 
 bool Expander::expand_plain(Scope& scope, const NodeDecl& decl) {
-  if (decl.type.empty() && decl.type_loc.line == 0) return false;  // neither type nor graph: reported by the parser
+  const NodeType* type = find_type(decl);
+  if (!type) return false;
+  Instance inst;
+  inst.id = scope.prefix + decl.id;
+  inst.type = type;
+  inst.loc = decl.loc;
+  const std::string who = "node '" + inst.id + "' (" + type->id + ")";
+  bool ok = connect_inputs(scope, decl, inst, who);
+  ok = set_params(scope, decl, inst, who) && ok;
+  ok = ok && check_params(decl, inst, who);
+  if (!ok) {
+    for (const auto& p : type->outputs) scope.failed[decl.id][p.name] = p.type;
+    return false;
+  }
+  int index = add_instance(std::move(inst));
+  auto& outs = scope.outputs[decl.id];
+  for (std::size_t p = 0; p < type->outputs.size(); ++p)
+    outs[type->outputs[p].name] = {Source::Kind::NodeOutput, index, static_cast<int>(p)};
+  return true;
+}
+
+const NodeType* Expander::find_type(const NodeDecl& decl) {
+  if (decl.type.empty() && decl.type_loc.line == 0) return nullptr;  // neither type nor graph: reported by the parser
   const NodeType* type = reg_.find(decl.type);
   if (!type) {
     std::vector<std::string> ids;
     for (const auto& [id, t] : reg_.nodes()) ids.push_back(id);
     error(decl.type_loc, "unknown node type '" + decl.type + "'",
           did_you_mean(decl.type, ids, "run `morphflow nodes` to list the node types"));
-    return false;
   }
-  Instance inst;
-  inst.id = scope.prefix + decl.id;
-  inst.type = type;
-  inst.loc = decl.loc;
-  inst.inputs.resize(type->inputs.size());
+  return type;
+}
+
+// Resolves each `in:` binding to a source of the port's type, then reports required ports left open.
+bool Expander::connect_inputs(Scope& scope, const NodeDecl& decl, Instance& inst, const std::string& who) {
+  const auto& ports = inst.type->inputs;
+  inst.inputs.resize(ports.size());
   bool ok = true, bad_port = false;
-  const std::string who = "node '" + inst.id + "' (" + type->id + ")";
   for (const auto& b : decl.in) {
-    auto it = std::find_if(type->inputs.begin(), type->inputs.end(), [&](const PortSpec& p) { return p.name == b.port; });
-    if (it == type->inputs.end()) {
-      auto names = names_of(type->inputs);
+    auto it = std::find_if(ports.begin(), ports.end(), [&](const PortSpec& p) { return p.name == b.port; });
+    if (it == ports.end()) {
+      auto names = names_of(ports);
       std::string all;
       for (const auto& n : names) all += (all.empty() ? "" : ", ") + n;
       error(b.port_loc, who + " has no input port '" + b.port + "'", did_you_mean(b.port, names, "its inputs are: " + all));
@@ -155,88 +178,92 @@ bool Expander::expand_plain(Scope& scope, const NodeDecl& decl) {
       ok = false;
       continue;
     }
-    inst.inputs[it - type->inputs.begin()] = s;
+    inst.inputs[it - ports.begin()] = s;
   }
-  for (std::size_t i = 0; i < type->inputs.size(); ++i)
-    if (!bad_port && type->inputs[i].required && inst.inputs[i].kind == Source::Kind::None &&
-        std::none_of(decl.in.begin(), decl.in.end(), [&](const PortBinding& b) { return b.port == type->inputs[i].name; })) {
-      error(decl.loc, "required input '" + type->inputs[i].name + "' of " + who + " is not connected",
-            "add it under 'in:', e.g. in: {" + type->inputs[i].name + ": SOURCE}");
+  // A misspelt port probably meant the missing one: that is reported already.
+  if (bad_port) return false;
+  for (std::size_t i = 0; i < ports.size(); ++i)
+    if (ports[i].required && inst.inputs[i].kind == Source::Kind::None &&
+        std::none_of(decl.in.begin(), decl.in.end(), [&](const PortBinding& b) { return b.port == ports[i].name; })) {
+      error(decl.loc, "required input '" + ports[i].name + "' of " + who + " is not connected",
+            "add it under 'in:', e.g. in: {" + ports[i].name + ": SOURCE}");
       ok = false;
     }
-  // Params: defaults, then the node's own, then the parent's (subgraph) overrides.
-  for (const auto& spec : type->params) inst.params.push_back({spec.default_value, false, {}, {}});
+  return ok;
+}
+
+// Params: defaults, then the node's own, then the parent's (subgraph) overrides.
+bool Expander::set_params(Scope& scope, const NodeDecl& decl, Instance& inst, const std::string& who) {
+  const auto& specs = inst.type->params;
+  for (const auto& spec : specs) inst.params.push_back({spec.default_value, false, {}, {}});
   std::vector<RawParam> raw = decl.params;
   if (auto it = scope.param_overrides.find(decl.id); it != scope.param_overrides.end())
     raw.insert(raw.end(), it->second.begin(), it->second.end());
-  bool any_bound = false;
+  bool ok = true;
   for (const auto& p : raw) {
-    auto it = std::find_if(type->params.begin(), type->params.end(), [&](const ParamSpec& s) { return s.name == p.name; });
-    if (it == type->params.end()) {
+    auto it = std::find_if(specs.begin(), specs.end(), [&](const ParamSpec& s) { return s.name == p.name; });
+    if (it == specs.end()) {
       std::vector<std::string> names;
-      for (const auto& s : type->params) names.push_back(s.name);
+      for (const auto& s : specs) names.push_back(s.name);
       error(p.name_loc.file.empty() ? p.loc : p.name_loc, who + " has no param '" + p.name + "'",
-            did_you_mean(p.name, names, "run `morphflow nodes " + type->id + "` to list its params"));
+            did_you_mean(p.name, names, "run `morphflow nodes " + inst.type->id + "` to list its params"));
       ok = false;
       continue;
     }
-    ParamSlot& slot = inst.params[it - type->params.begin()];
-    if (p.bound) {
-      if (it->kind != ParamKind::Float && it->kind != ParamKind::Int && it->kind != ParamKind::Bool) {
-        error(p.loc, "param '" + p.name + "' of " + who + " is a " + kind_name(it->kind) + " and cannot be bound",
-              "only number and bool params can take a value from an upstream output");
-        ok = false;
-        continue;
-      }
-      if (p.from.empty()) {  // a binding without 'from': reported by the parser
-        ok = false;
-        continue;
-      }
-      Source s = resolve(scope, p.from, p.loc);
-      if (s.kind != Source::Kind::NodeOutput) {
-        if (s.kind == Source::Kind::GraphInput)
-          error(p.loc, "param '" + p.name + "' is bound to a graph input", "bind it to a node's scalars output: {from: node.port}");
-        ok = false;
-        continue;
-      }
-      slot = {it->default_value, true, s, p.key};
-      any_bound = true;
-      continue;
-    }
-    std::string why;
-    auto v = parse_param(*it, p.text, why);
-    if (!v) {
-      error(p.loc, "param '" + p.name + "' of " + who + ": " + why, "it takes a " + std::string(kind_name(it->kind)));
-      ok = false;
-      continue;
-    }
-    if (auto bad = check_param(*it, *v)) {
-      std::string help = it->doc;
-      if (!it->unit.empty()) help = "in " + it->unit + ": " + help;
-      error(p.loc, "param '" + p.name + "' of " + who + " = " + param_text(*v) + " " + *bad, help);
-      ok = false;
-      continue;
-    }
-    slot = {*v, false, {}, {}};
+    ParamSlot& slot = inst.params[it - specs.begin()];
+    ok = (p.bound ? bind_param(scope, p, *it, slot, who) : literal_param(p, *it, slot, who)) && ok;
   }
-  if (ok && !any_bound && type->check) {
-    std::vector<ParamValue> values;
-    for (const auto& s : inst.params) values.push_back(s.literal);
-    auto [message, help] = type->check(values);
-    if (!message.empty()) {
-      error(decl.loc, who + ": " + message, help);
-      ok = false;
-    }
-  }
-  if (!ok) {
-    for (const auto& p : type->outputs) scope.failed[decl.id][p.name] = p.type;
+  return ok;
+}
+
+bool Expander::bind_param(Scope& scope, const RawParam& p, const ParamSpec& spec, ParamSlot& slot, const std::string& who) {
+  if (spec.kind != ParamKind::Float && spec.kind != ParamKind::Int && spec.kind != ParamKind::Bool) {
+    error(p.loc, "param '" + p.name + "' of " + who + " is a " + kind_name(spec.kind) + " and cannot be bound",
+          "only number and bool params can take a value from an upstream output");
     return false;
   }
-  int index = add_instance(std::move(inst));
-  auto& outs = scope.outputs[decl.id];
-  for (std::size_t p = 0; p < type->outputs.size(); ++p)
-    outs[type->outputs[p].name] = {Source::Kind::NodeOutput, index, static_cast<int>(p)};
+  if (p.from.empty()) return false;  // a binding without 'from': reported by the parser
+  Source s = resolve(scope, p.from, p.loc);
+  if (s.kind != Source::Kind::NodeOutput) {
+    if (s.kind == Source::Kind::GraphInput)
+      error(p.loc, "param '" + p.name + "' is bound to a graph input", "bind it to a node's scalars output: {from: node.port}");
+    return false;
+  }
+  slot = {spec.default_value, true, s, p.key};
   return true;
+}
+
+bool Expander::literal_param(const RawParam& p, const ParamSpec& spec, ParamSlot& slot, const std::string& who) {
+  std::string why;
+  auto v = parse_param(spec, p.text, why);
+  if (!v) {
+    error(p.loc, "param '" + p.name + "' of " + who + ": " + why, "it takes a " + std::string(kind_name(spec.kind)));
+    return false;
+  }
+  if (auto bad = check_param(spec, *v)) {
+    std::string help = spec.doc;
+    if (!spec.unit.empty()) help = "in " + spec.unit + ": " + help;
+    error(p.loc, "param '" + p.name + "' of " + who + " = " + param_text(*v) + " " + *bad, help);
+    return false;
+  }
+  slot = {*v, false, {}, {}};
+  return true;
+}
+
+// The node's cross-param check on what is known now: bound params are marked unknown (the executor
+// checks again once their values are known, see validate_bound_params).
+bool Expander::check_params(const NodeDecl& decl, const Instance& inst, const std::string& who) {
+  if (!inst.type->check) return true;
+  std::vector<ParamValue> values;
+  std::vector<bool> known;
+  for (const auto& s : inst.params) {
+    values.push_back(s.literal);
+    known.push_back(!s.bound);
+  }
+  auto [message, help] = inst.type->check(values, known);
+  if (message.empty()) return true;
+  error(decl.loc, who + ": " + message, help);
+  return false;
 }
 
 bool Expander::expand_subgraph(Scope& scope, const NodeDecl& decl) {
@@ -303,7 +330,7 @@ bool Expander::expand_subgraph(Scope& scope, const NodeDecl& decl) {
       ok = false;
       continue;
     }
-    inner.inputs[d.name] = {Source::Kind::GraphInput, input_slot(d.name, d.type, path, d.options), -1};
+    inner.inputs[d.name] = {Source::Kind::GraphInput, input_slot(d.name, d.type, path, d.options, d.path_loc), -1};
   }
   for (const auto& p : decl.params) {
     auto [node, param] = split_last_dot(p.name);

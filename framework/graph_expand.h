@@ -42,7 +42,8 @@ class Expander {
 
   const GraphDoc& doc_for(const fs::path& file);
 
-  int input_slot(const std::string& name, const std::string& type, const fs::path& path, const ReadOptions& options);
+  int input_slot(const std::string& name, const std::string& type, const fs::path& path, const ReadOptions& options,
+                 const SourceLoc& path_loc);
 
   // Resolves "input" or "node.port" in a scope. Returns a None source on error (already reported).
   // `type` is set even when the source node itself is invalid, so its consumers can still be checked.
@@ -50,8 +51,6 @@ class Expander {
 
   // Expands a node (and, first, everything it reads). Returns false if it could not be built.
   bool expand_node(Scope& scope, const NodeDecl& decl);
-
-  bool expand_plain(Scope& scope, const NodeDecl& decl);
 
   bool expand_subgraph(Scope& scope, const NodeDecl& decl);
 
@@ -62,6 +61,15 @@ class Expander {
   std::map<fs::path, GraphDoc>& docs() { return docs_; }
 
  private:
+  // expand_plain's phases: the type, the connections, the params, the cross-param check.
+  bool expand_plain(Scope& scope, const NodeDecl& decl);
+  const NodeType* find_type(const NodeDecl& decl);
+  bool connect_inputs(Scope& scope, const NodeDecl& decl, Instance& inst, const std::string& who);
+  bool set_params(Scope& scope, const NodeDecl& decl, Instance& inst, const std::string& who);
+  bool bind_param(Scope& scope, const RawParam& p, const ParamSpec& spec, ParamSlot& slot, const std::string& who);
+  bool literal_param(const RawParam& p, const ParamSpec& spec, ParamSlot& slot, const std::string& who);
+  bool check_params(const NodeDecl& decl, const Instance& inst, const std::string& who);
+
   const Registry& reg_;
   Pipeline& pipe_;
   std::vector<Diagnostic>& diags_;

@@ -4,6 +4,7 @@
 #include <functional>
 #include <map>
 #include <set>
+#include <utility>
 
 #include "framework/graph.h"
 #include "framework/graph_doc.h"
@@ -81,149 +82,259 @@ fs::path with_variant_folder(const fs::path& path, const std::string& variant) {
   return path.parent_path() / variant / path.filename();
 }
 
-}  // namespace
+// "a,b,,c" -> {"a", "b", "c"}.
+std::vector<std::string> split_list(const std::string& text) {
+  std::vector<std::string> items;
+  std::string item;
+  for (char ch : text + ",") {
+    if (ch != ',') item += ch;
+    else if (!item.empty()) items.push_back(std::exchange(item, {}));
+  }
+  return items;
+}
 
-Pipeline load_pipeline(const Registry& registry, const fs::path& graph_file, const Overrides& overrides) {
-  std::vector<Diagnostic> diags;
-  Pipeline pipe;
-  pipe.graph_file = fs::weakly_canonical(fs::absolute(graph_file));
-  GraphDoc doc = parse_graph_file(pipe.graph_file, diags);
-  const SourceLoc cli{"command line", 0, 0};
+// The same file: the same inode when both exist (hard links, symlinks), else the same normalised path.
+bool same_file(const fs::path& a, const fs::path& b) {
+  std::error_code ec;
+  if (fs::exists(a, ec) && fs::exists(b, ec)) return fs::equivalent(a, b, ec);
+  return a == b;
+}
 
+std::string extensions_of(const std::vector<std::string>& extensions, std::string list = {}) {
+  for (const auto& e : extensions) list += (list.empty() ? "" : ", ") + e;
+  return list;
+}
+
+const SourceLoc kCommandLine{"command line", 0, 0};
+
+// load_pipeline's phases, in order: overrides on the document, the variants, the graph inputs, each
+// variant's nodes and outputs, the output paths against the inputs and each other.
+class Loader {
+ public:
+  Loader(const Registry& registry, const fs::path& graph_file, const Overrides& overrides)
+      : reg_(registry), overrides_(overrides), ex_(registry, pipe_, diags_) {
+    pipe_.graph_file = fs::weakly_canonical(fs::absolute(graph_file));
+    doc_ = parse_graph_file(pipe_.graph_file, diags_);
+  }
+
+  Pipeline load() {
+    apply_sets();
+    const auto variants = expand_sweeps();
+    resolve_inputs();
+    check_override_names();
+    for (const auto& var : variants) expand_variant(var, variants.size() > 1);
+    check_output_paths();
+    // The same mistake is found once per variant; report it once.
+    std::vector<Diagnostic> unique;
+    std::set<std::string> seen;
+    for (auto& d : diags_)
+      if (seen.insert(d.str()).second) unique.push_back(std::move(d));
+    if (!unique.empty()) throw GraphError(std::move(unique));
+    return std::move(pipe_);
+  }
+
+ private:
   // --set node.param=value applies to the graph as written and so to every variant.
-  for (const auto& [target, value] : overrides.set) {
-    auto [node, param] = split_first_dot(target);
-    auto it = std::find_if(doc.nodes.begin(), doc.nodes.end(), [&](const NodeDecl& n) { return n.id == node; });
-    if (param.empty() || it == doc.nodes.end()) {
-      std::vector<std::string> ids;
-      for (const auto& n : doc.nodes) ids.push_back(n.id);
-      diags.push_back({cli, "--set " + target + ": no node '" + node + "'", did_you_mean(node, ids, "write --set NODE.PARAM=VALUE")});
-      continue;
+  void apply_sets() {
+    for (const auto& [target, value] : overrides_.set) {
+      auto [node, param] = split_first_dot(target);
+      auto it = std::find_if(doc_.nodes.begin(), doc_.nodes.end(), [&](const NodeDecl& n) { return n.id == node; });
+      if (param.empty() || it == doc_.nodes.end()) {
+        std::vector<std::string> ids;
+        for (const auto& n : doc_.nodes) ids.push_back(n.id);
+        diags_.push_back({kCommandLine, "--set " + target + ": no node '" + node + "'",
+                          did_you_mean(node, ids, "write --set NODE.PARAM=VALUE")});
+        continue;
+      }
+      RawParam p{param, {"--set " + target, 0, 0}, false, {}, {}, value, {}};
+      auto same = std::find_if(it->params.begin(), it->params.end(), [&](const RawParam& q) { return q.name == param; });
+      if (same != it->params.end()) *same = p;
+      else it->params.push_back(p);
     }
-    RawParam p{param, {"--set " + target, 0, 0}, false, {}, {}, value};
-    auto same = std::find_if(it->params.begin(), it->params.end(), [&](const RawParam& q) { return q.name == param; });
-    if (same != it->params.end()) *same = p;
-    else it->params.push_back(p);
   }
 
   // Variants: the graph as written ("base"), the declared ones, then each --sweep multiplies them.
-  std::vector<VariantDecl> variants{VariantDecl{"base", {}, {}}};
-  variants.insert(variants.end(), doc.variants.begin(), doc.variants.end());
-  for (const auto& [target, values] : overrides.sweeps) {
-    auto [node, param] = split_first_dot(target);
-    std::string why;
-    std::vector<std::string> items;
-    {
-      std::string item;
-      for (char ch : values + ",") {
-        if (ch == ',') {
-          if (!item.empty()) items.push_back(item);
-          item.clear();
-        } else item += ch;
+  std::vector<VariantDecl> expand_sweeps() {
+    std::vector<VariantDecl> variants{VariantDecl{"base", {}, {}}};
+    variants.insert(variants.end(), doc_.variants.begin(), doc_.variants.end());
+    for (const auto& [target, values] : overrides_.sweeps) {
+      auto [node, param] = split_first_dot(target);
+      const auto items = split_list(values);
+      if (param.empty() || items.empty()) {
+        diags_.push_back({kCommandLine, "--sweep " + target + "=" + values + " is malformed", "write --sweep NODE.PARAM=V1,V2,..."});
+        continue;
       }
+      const SourceLoc where{"--sweep " + target, 0, 0};
+      std::vector<VariantDecl> swept;
+      for (const auto& v : variants)
+        for (const auto& item : items) {
+          VariantDecl s = v;
+          s.name = (v.name == "base" ? "" : v.name + ",") + target + "=" + item;
+          s.changes.push_back({node, "", {RawParam{param, where, false, {}, {}, item, {}}}, where});
+          swept.push_back(std::move(s));
+        }
+      variants = std::move(swept);
     }
-    if (param.empty() || items.empty()) {
-      diags.push_back({cli, "--sweep " + target + "=" + values + " is malformed", "write --sweep NODE.PARAM=V1,V2,..."});
-      continue;
-    }
-    std::vector<VariantDecl> swept;
-    for (const auto& v : variants)
-      for (const auto& item : items) {
-        VariantDecl s = v;
-        s.name = (v.name == "base" ? "" : v.name + ",") + target + "=" + item;
-        s.changes.push_back({node, "", {RawParam{param, {"--sweep " + target, 0, 0}, false, {}, {}, item}}, {"--sweep " + target, 0, 0}});
-        swept.push_back(std::move(s));
-      }
-    variants = std::move(swept);
+    return variants;
   }
 
-  Expander ex(registry, pipe, diags);
-  const fs::path dir = pipe.graph_file.parent_path();
-  // Graph inputs (shared by all variants).
-  std::map<std::string, Source> top_inputs;
-  for (const auto& in : doc.inputs) {
-    if (in.type.empty()) continue;  // no type: reported by the parser
-    if (!registry.find_type(in.type)) {
-      std::vector<std::string> names;
-      for (const auto& [n, t] : registry.types()) names.push_back(n);
-      diags.push_back({in.loc, "input '" + in.name + "' has unknown type '" + in.type + "'", did_you_mean(in.type, names, "see `morphflow nodes --json` for types")});
-      continue;
+  // Graph inputs (shared by all variants): a known type, an existing file, a reader for it.
+  void resolve_inputs() {
+    for (const auto& in : doc_.inputs) {
+      if (in.type.empty()) continue;  // no type: reported by the parser
+      if (!reg_.find_type(in.type)) {
+        std::vector<std::string> names;
+        for (const auto& [n, t] : reg_.types()) names.push_back(n);
+        diags_.push_back({in.loc, "input '" + in.name + "' has unknown type '" + in.type + "'",
+                          did_you_mean(in.type, names, "see `morphflow nodes --json` for types")});
+        continue;
+      }
+      SourceLoc where = in.path_loc.line ? in.path_loc : in.loc;
+      fs::path path;
+      if (auto it = overrides_.inputs.find(in.name); it != overrides_.inputs.end()) {
+        path = fs::absolute(it->second);
+        where = {"--input " + in.name, 0, 0};
+      } else if (!in.default_path.empty()) {
+        path = pipe_.graph_file.parent_path() / in.default_path;
+      } else {
+        diags_.push_back({in.loc, "graph input '" + in.name + "' has no file", "pass --input " + in.name + "=PATH or give it a 'default:'"});
+        continue;
+      }
+      path = fs::weakly_canonical(path);
+      if (!fs::exists(path)) {
+        diags_.push_back({where, "input file of '" + in.name + "' does not exist: " + path.string(),
+                          "check the path, or pass --input " + in.name + "=PATH"});
+        continue;
+      }
+      if (!reg_.reader_for(in.type, path)) {
+        std::string exts;
+        for (const auto& r : reg_.readers())
+          if (r.type == in.type) exts = extensions_of(r.extensions, exts);
+        diags_.push_back({where, "no reader for " + in.type + " files like '" + path.filename().string() + "'",
+                          "readable extensions for " + in.type + ": " + exts});
+        continue;
+      }
+      top_inputs_[in.name] = {Source::Kind::GraphInput, ex_.input_slot(in.name, in.type, path, in.options, where), -1};
     }
-    fs::path path;
-    SourceLoc where = in.path_loc.line ? in.path_loc : in.loc;
-    if (auto it = overrides.inputs.find(in.name); it != overrides.inputs.end()) {
-      path = fs::absolute(it->second);
-      where = {"--input " + in.name, 0, 0};
-    } else if (!in.default_path.empty()) {
-      path = dir / in.default_path;
-    } else {
-      diags.push_back({in.loc, "graph input '" + in.name + "' has no file", "pass --input " + in.name + "=PATH or give it a 'default:'"});
-      continue;
-    }
-    path = fs::weakly_canonical(path);
-    if (!fs::exists(path)) {
-      diags.push_back({where, "input file of '" + in.name + "' does not exist: " + path.string(), "check the path, or pass --input " + in.name + "=PATH"});
-      continue;
-    }
-    if (!registry.reader_for(in.type, path)) {
-      std::string exts;
-      for (const auto& r : registry.readers())
-        if (r.type == in.type)
-          for (const auto& e : r.extensions) exts += (exts.empty() ? "" : ", ") + e;
-      diags.push_back({where, "no reader for " + in.type + " files like '" + path.filename().string() + "'", "readable extensions for " + in.type + ": " + exts});
-      continue;
-    }
-    top_inputs[in.name] = {Source::Kind::GraphInput, ex.input_slot(in.name, in.type, path, in.options), -1};
   }
-  for (const auto& [name, path] : overrides.inputs)
-    if (std::none_of(doc.inputs.begin(), doc.inputs.end(), [&](const InputDecl& d) { return d.name == name; }))
-      diags.push_back({cli, "--input " + name + ": the graph has no input '" + name + "'", "see the graph's 'inputs'"});
-  for (const auto& [name, path] : overrides.outputs)
-    if (std::none_of(doc.outputs.begin(), doc.outputs.end(), [&](const OutputDecl& d) { return d.name == name; }))
-      diags.push_back({cli, "--output " + name + ": the graph has no output '" + name + "'", "see the graph's 'outputs'"});
 
-  for (const auto& var : variants) {
-    ex.set_variant(var.name);
-    pipe.variants.push_back(var.name);
-    GraphDoc vdoc = apply_variant(doc, var, diags);
+  void check_override_names() {
+    for (const auto& [name, path] : overrides_.inputs)
+      if (std::none_of(doc_.inputs.begin(), doc_.inputs.end(), [&](const InputDecl& d) { return d.name == name; }))
+        diags_.push_back({kCommandLine, "--input " + name + ": the graph has no input '" + name + "'", "see the graph's 'inputs'"});
+    for (const auto& [name, path] : overrides_.outputs)
+      if (std::none_of(doc_.outputs.begin(), doc_.outputs.end(), [&](const OutputDecl& d) { return d.name == name; }))
+        diags_.push_back({kCommandLine, "--output " + name + ": the graph has no output '" + name + "'", "see the graph's 'outputs'"});
+  }
+
+  void expand_variant(const VariantDecl& var, bool several) {
+    ex_.set_variant(var.name);
+    pipe_.variants.push_back(var.name);
+    GraphDoc vdoc = apply_variant(doc_, var, diags_);
     Expander::Scope scope;
     scope.doc = &vdoc;
-    scope.inputs = top_inputs;
-    scope.files = {pipe.graph_file};
-    for (const auto& in : doc.inputs)
+    scope.inputs = top_inputs_;
+    scope.files = {pipe_.graph_file};
+    for (const auto& in : doc_.inputs)
       if (!scope.inputs.count(in.name)) scope.inputs[in.name] = {};  // reported above; avoid a second error
-    for (const auto& n : vdoc.nodes) ex.expand_node(scope, n);
-    for (const auto& o : vdoc.outputs) {
-      if (o.from.empty()) continue;  // no 'from': reported by the parser
-      Source s = ex.resolve(scope, o.from, o.from_loc);
-      if (s.kind == Source::Kind::None) continue;
-      OutputSlot slot{o.name, var.name, s, {}};
-      if (auto it = overrides.outputs.find(o.name); it != overrides.outputs.end()) slot.path = fs::absolute(it->second);
-      else if (!o.path.empty()) slot.path = dir / o.path;
-      if (!slot.path.empty()) {
-        if (variants.size() > 1) slot.path = with_variant_folder(slot.path, var.name);
-        slot.path = fs::weakly_canonical(slot.path);
-        auto type = pipe.source_type(s);
-        if (!registry.writer_for(type, slot.path)) {
-          std::string exts;
-          for (const auto& w : registry.writers())
-            if (w.type == type)
-              for (const auto& e : w.extensions) exts += (exts.empty() ? "" : ", ") + e;
-          diags.push_back({o.loc, "no writer for " + type + " files like '" + slot.path.filename().string() + "'",
-                           "writable extensions for " + type + ": " + exts});
-          continue;
-        }
+    for (const auto& n : vdoc.nodes) ex_.expand_node(scope, n);
+    for (const auto& o : vdoc.outputs) add_output(scope, o, var.name, several);
+  }
+
+  void add_output(Expander::Scope& scope, const OutputDecl& o, const std::string& variant, bool several) {
+    if (o.from.empty()) return;  // no 'from': reported by the parser
+    Source s = ex_.resolve(scope, o.from, o.from_loc);
+    if (s.kind == Source::Kind::None) return;
+    OutputSlot slot{o.name, variant, s, {}, o.path_loc};
+    if (auto it = overrides_.outputs.find(o.name); it != overrides_.outputs.end()) {
+      slot.path = fs::absolute(it->second);
+      slot.path_loc = {"--output " + o.name, 0, 0};
+    } else if (!o.path.empty()) {
+      slot.path = pipe_.graph_file.parent_path() / o.path;
+    }
+    if (!slot.path.empty()) {
+      if (several) slot.path = with_variant_folder(slot.path, variant);
+      slot.path = fs::weakly_canonical(slot.path);
+      auto type = pipe_.source_type(s);
+      if (!reg_.writer_for(type, slot.path)) {
+        std::string exts;
+        for (const auto& w : reg_.writers())
+          if (w.type == type) exts = extensions_of(w.extensions, exts);
+        diags_.push_back({o.loc, "no writer for " + type + " files like '" + slot.path.filename().string() + "'",
+                          "writable extensions for " + type + ": " + exts});
+        return;
       }
-      pipe.outputs.push_back(std::move(slot));
+    }
+    pipe_.outputs.push_back(std::move(slot));
+  }
+
+  // Writing an output over one of the run's input files would destroy data the user still has only
+  // there (and what later runs read), and two outputs on one path would keep only the last written.
+  void check_output_paths() {
+    const auto& outs = pipe_.outputs;
+    for (std::size_t i = 0; i < outs.size(); ++i) {
+      const auto& o = outs[i];
+      if (o.path.empty()) continue;
+      bool over_input = false;
+      for (const auto& in : pipe_.inputs)
+        if (same_file(o.path, in.path)) {
+          over_input = true;
+          diags_.push_back({o.path_loc,
+                            "output '" + o.name + "' would overwrite the file of input '" + in.name + "' (" +
+                                in.path_loc.str() + "): " + o.path.string() +
+                                (o.path == in.path ? "" : " is " + in.path.string()),
+                            "give output '" + o.name + "' another path (in the graph, or --output " + o.name +
+                                "=PATH): a run never replaces its own inputs"});
+        }
+      for (std::size_t j = 0; j < i && !over_input; ++j)
+        if (!outs[j].path.empty() && same_file(o.path, outs[j].path)) {
+          diags_.push_back({o.path_loc,
+                            "output '" + o.name + "' would write the same file as output '" + outs[j].name + "' (" +
+                                outs[j].path_loc.str() + "): " + o.path.string(),
+                            "give every output its own path"});
+          break;
+        }
     }
   }
-  // The same mistake is found once per variant; report it once.
-  std::vector<Diagnostic> unique;
-  std::set<std::string> seen;
-  for (auto& d : diags)
-    if (seen.insert(d.str()).second) unique.push_back(std::move(d));
-  if (!unique.empty()) throw GraphError(std::move(unique));
-  return pipe;
+
+  const Registry& reg_;
+  const Overrides& overrides_;
+  std::vector<Diagnostic> diags_;
+  Pipeline pipe_;
+  Expander ex_;
+  GraphDoc doc_;
+  std::map<std::string, Source> top_inputs_;
+};
+
+}  // namespace
+
+Pipeline load_pipeline(const Registry& registry, const fs::path& graph_file, const Overrides& overrides) {
+  return Loader(registry, graph_file, overrides).load();
+}
+
+std::vector<std::string> plan_outputs(const Pipeline& pipe) {
+  std::vector<std::string> lines;
+  for (const auto& o : pipe.outputs)
+    if (!o.path.empty())
+      lines.push_back("write  " + o.name + (pipe.variants.size() > 1 ? " (" + o.variant + ")" : "") + " -> " + o.path.string());
+  return lines;
+}
+
+void validate_bound_params(const Pipeline& pipe, int instance, const std::vector<ParamValue>& values) {
+  const Instance& inst = pipe.nodes[instance];
+  const bool any_bound = std::any_of(inst.params.begin(), inst.params.end(), [](const ParamSlot& s) { return s.bound; });
+  if (!inst.type->check || !any_bound) return;  // already checked whole at load time
+  auto [message, help] = inst.type->check(values, {});
+  if (message.empty()) return;
+  std::string bound;
+  for (std::size_t p = 0; p < inst.params.size(); ++p) {
+    const auto& slot = inst.params[p];
+    if (!slot.bound) continue;
+    const auto& src = pipe.nodes[slot.from.index];
+    bound += (bound.empty() ? "" : ", ") + inst.type->params[p].name + " = " + param_text(values[p]) + " from " + src.id +
+             "." + src.type->outputs[slot.from.port].name;
+  }
+  throw Error(message + " (bound: " + bound + ")", help);
 }
 
 }  // namespace mf

@@ -2,7 +2,7 @@
 #include "framework/graph_doc.h"
 
 #include <algorithm>
-#include <set>
+#include <map>
 #include <yaml-cpp/yaml.h>
 
 namespace mf::detail {
@@ -14,6 +14,9 @@ const NodeDecl* GraphDoc::find_node(const std::string& id) const {
 }
 
 namespace {
+
+const char* kGraphShape =
+    "start it with the line 'morphflow: 1', then 'inputs:', 'nodes:' and 'outputs:' (see graphs/demo.yaml)";
 
 class Parser {
  public:
@@ -27,8 +30,23 @@ class Parser {
   void error(const YAML::Node& n, std::string message, std::string help = {}) {
     diags_.push_back({loc(n), std::move(message), std::move(help)});
   }
-  // Reports keys of a map that are not in `allowed` (with the nearest allowed key).
+  // yaml-cpp keeps every pair of a mapping, but `map[key]` finds only the first and a loop over the pairs
+  // lets the last win: a repeated key is read in one place and silently dropped in another, so it is an
+  // error, reported at the second with the first's position.
+  void unique_keys(const YAML::Node& map, const std::string& noun, const std::string& where, const std::string& help) {
+    std::map<std::string, SourceLoc> first;
+    for (auto it = map.begin(); it != map.end(); ++it) {
+      if (!it->first.IsScalar()) continue;
+      auto [at, fresh] = first.emplace(it->first.Scalar(), loc(it->first));
+      if (!fresh)
+        error(it->first, "duplicate " + noun + " '" + it->first.Scalar() + "'" + (where.empty() ? "" : " in " + where) +
+                             " (first at " + at->second.str() + ")",
+              help);
+    }
+  }
+  // Reports repeated keys and keys of a map that are not in `allowed` (with the nearest allowed key).
   void check_keys(const YAML::Node& map, const std::vector<std::string>& allowed, const std::string& what) {
+    unique_keys(map, "key", what, "write each key once");
     for (auto it = map.begin(); it != map.end(); ++it) {
       auto key = it->first.as<std::string>();
       if (std::find(allowed.begin(), allowed.end(), key) != allowed.end()) continue;
@@ -75,9 +93,10 @@ class Parser {
     }
     return p;
   }
-  std::vector<RawParam> params(const YAML::Node& map) {
+  std::vector<RawParam> params(const YAML::Node& map, const std::string& who) {
     std::vector<RawParam> out;
     if (!is_map(map, "'params'")) return out;
+    unique_keys(map, "param", who, "set each param once");
     for (auto it = map.begin(); it != map.end(); ++it) {
       const auto name = it->first.as<std::string>();
       if (!it->second.IsScalar() && !it->second.IsSequence() && !it->second.IsMap()) {
@@ -92,8 +111,12 @@ class Parser {
 
   GraphDoc parse(const YAML::Node& root) {
     GraphDoc doc;
+    if (root.IsNull()) {  // an empty file has no position of its own: point at its start
+      diags_.push_back({root.Mark().line < 0 ? SourceLoc{file_, 1, 1} : loc(root), "graph file is empty", kGraphShape});
+      return doc;
+    }
     if (!root.IsMap()) {
-      error(root, "a graph file must be a mapping with 'morphflow: 1', 'inputs', 'nodes' and 'outputs'");
+      error(root, "a graph file must be a mapping with 'morphflow: 1', 'inputs', 'nodes' and 'outputs'", kGraphShape);
       return doc;
     }
     check_keys(root, {"morphflow", "doc", "inputs", "nodes", "outputs", "variants"}, "the graph");
@@ -105,6 +128,7 @@ class Parser {
     }
     if (root["doc"]) doc.doc = scalar(root["doc"], "'doc'");
     if (auto ins = root["inputs"]; ins && is_map(ins, "'inputs'")) {
+      unique_keys(ins, "input name", "", "give every input its own name");
       for (auto it = ins.begin(); it != ins.end(); ++it) {
         InputDecl d;
         d.name = it->first.as<std::string>();
@@ -119,19 +143,20 @@ class Parser {
           d.path_loc = loc(v["default"]);
         }
         if (v["doc"]) d.doc = scalar(v["doc"], "'doc'");
-        if (auto o = v["options"]; o && is_map(o, "'options'"))
+        if (auto o = v["options"]; o && is_map(o, "'options'")) {
+          unique_keys(o, "option", "input '" + d.name + "'", "set each option once");
           for (auto oit = o.begin(); oit != o.end(); ++oit)
             d.options[oit->first.as<std::string>()] = scalar(oit->second, "option");
+        }
         doc.inputs.push_back(std::move(d));
       }
     }
-    std::set<std::string> seen;
     if (auto ns = root["nodes"]; ns && is_map(ns, "'nodes'")) {
+      unique_keys(ns, "node id", "", "give every node its own id");
       for (auto it = ns.begin(); it != ns.end(); ++it) {
         NodeDecl d;
         d.id = it->first.as<std::string>();
         d.loc = loc(it->first);
-        if (!seen.insert(d.id).second) error(it->first, "duplicate node id '" + d.id + "'", "give every node its own id");
         if (d.id.find_first_of("./ ") != std::string::npos)
           error(it->first, "node id '" + d.id + "' contains '.', '/' or a space", "use letters, digits and '_'");
         const auto& v = it->second;
@@ -147,15 +172,18 @@ class Parser {
           error(v, "node '" + d.id + "' has neither 'type' nor 'graph'",
                 "add 'type: domain.verb' (see `morphflow nodes`) or 'graph: file.yaml'");
         }
-        if (auto in = v["in"]; in && is_map(in, "'in'"))
+        if (auto in = v["in"]; in && is_map(in, "'in'")) {
+          unique_keys(in, "input port", "node '" + d.id + "'", "connect each input port once");
           for (auto pit = in.begin(); pit != in.end(); ++pit)
             d.in.push_back({pit->first.as<std::string>(), scalar(pit->second, "an input source"), loc(pit->second),
                             loc(pit->first)});
-        if (v["params"]) d.params = params(v["params"]);
+        }
+        if (v["params"]) d.params = params(v["params"], "node '" + d.id + "'");
         doc.nodes.push_back(std::move(d));
       }
     }
     if (auto outs = root["outputs"]; outs && is_map(outs, "'outputs'")) {
+      unique_keys(outs, "output name", "", "give every output its own name");
       for (auto it = outs.begin(); it != outs.end(); ++it) {
         OutputDecl d;
         d.name = it->first.as<std::string>();
@@ -171,12 +199,16 @@ class Parser {
             d.from = scalar(v["from"], "'from'");
             d.from_loc = loc(v["from"]);
           }
-          if (v["path"]) d.path = scalar(v["path"], "'path'");
+          if (v["path"]) {
+            d.path = scalar(v["path"], "'path'");
+            d.path_loc = loc(v["path"]);
+          }
         }
         doc.outputs.push_back(std::move(d));
       }
     }
     if (auto vs = root["variants"]; vs && is_map(vs, "'variants'")) {
+      unique_keys(vs, "variant name", "", "give every variant its own name");
       for (auto it = vs.begin(); it != vs.end(); ++it) {
         VariantDecl var;
         var.name = it->first.as<std::string>();
@@ -184,6 +216,7 @@ class Parser {
         if (var.name == "base") error(it->first, "'base' is the name of the graph as written", "pick another variant name");
         const auto& v = it->second;
         if (!is_map(v, "variant '" + var.name + "'")) continue;
+        unique_keys(v, "node", "variant '" + var.name + "'", "change each node once per variant, in one mapping");
         for (auto cit = v.begin(); cit != v.end(); ++cit) {
           NodeChange c;
           c.node = cit->first.as<std::string>();
@@ -192,7 +225,7 @@ class Parser {
           if (!is_map(cv, "the change of node '" + c.node + "'")) continue;
           check_keys(cv, {"type", "params"}, "the change of node '" + c.node + "' in variant '" + var.name + "'");
           if (cv["type"]) c.type = scalar(cv["type"], "'type'");
-          if (cv["params"]) c.params = params(cv["params"]);
+          if (cv["params"]) c.params = params(cv["params"], "the change of node '" + c.node + "' in variant '" + var.name + "'");
           var.changes.push_back(std::move(c));
         }
         doc.variants.push_back(std::move(var));
@@ -227,6 +260,7 @@ GraphDoc parse_graph_file(const std::filesystem::path& file, std::vector<Diagnos
   }
   GraphDoc doc = parser.parse(root);
   doc.file = file;
+  doc.unreadable = !root.IsMap();  // empty or not a mapping: reported, nothing else to check
   return doc;
 }
 

@@ -1,5 +1,6 @@
 // Declaring a node type once: typed ports and params bound to struct members, plus one pure run function.
 #pragma once
+#include <algorithm>
 #include <functional>
 #include <memory>
 #include <string>
@@ -31,8 +32,29 @@ struct NodeType {
   std::function<std::vector<ValuePtr>(const std::vector<ValuePtr>&, const std::vector<ParamValue>&,
                                       const Context&)>
       run;
-  /// Cross-param checks at graph load time; returns an error or empty (message, help).
-  std::function<std::pair<std::string, std::string>(const std::vector<ParamValue>&)> check;
+  /// Cross-param check; returns an error or empty (message, help). Run at graph load time with known[i]
+  /// false for params bound to an upstream value (they hold their default then), and again before the
+  /// node runs with every value known (`known` empty = all known).
+  std::function<std::pair<std::string, std::string>(const std::vector<ParamValue>& values,
+                                                     const std::vector<bool>& known)>
+      check;
+};
+
+/// What a two-argument check is told: whether a param's value is known yet. At graph load time a param
+/// bound to an upstream output is not (the struct holds its default); before the node runs, all are.
+template <class P>
+class KnownParams {
+ public:
+  KnownParams(const P& params, std::vector<const void*> unknown) : params_(params), unknown_(std::move(unknown)) {}
+  template <class M>
+  bool operator()(M P::*member) const {
+    const void* address = &(params_.*member);
+    return std::find(unknown_.begin(), unknown_.end(), address) == unknown_.end();
+  }
+
+ private:
+  const P& params_;
+  std::vector<const void*> unknown_;  ///< addresses of the unknown members in params_
 };
 
 namespace detail {
@@ -118,8 +140,15 @@ class NodeSpec {
     s.doc = std::move(doc);
     return add_param(std::move(s), member);
   }
-  /// Load-time check across params; return an Error-like pair {message, help}, or {"", ""} when fine.
+  /// Check across params; return an Error-like pair {message, help}, or {"", ""} when fine. It runs at
+  /// graph load time, where a param bound to an upstream value holds its default, and again before the
+  /// node runs; a check that reads a number or bool param a graph may bind takes KnownParams as well.
   NodeSpec& check(std::function<std::pair<std::string, std::string>(const P&)> fn) {
+    check_ = [fn = std::move(fn)](const P& p, const KnownParams<P>&) { return fn(p); };
+    return *this;
+  }
+  /// The same, told which params are known: skip a comparison while `known(&P::member)` is false.
+  NodeSpec& check(std::function<std::pair<std::string, std::string>(const P&, const KnownParams<P>&)> fn) {
     check_ = std::move(fn);
     return *this;
   }
@@ -131,10 +160,15 @@ class NodeSpec {
     auto sets = setters_;
     const std::size_t n_out = outputs_.size();
     if (check_)
-      t.check = [fn = check_, sets](const std::vector<ParamValue>& values) {
+      t.check = [fn = check_, sets, addresses = addresses_](const std::vector<ParamValue>& values,
+                                                              const std::vector<bool>& known) {
         P p{};
-        for (std::size_t i = 0; i < sets.size(); ++i) sets[i](p, values[i]);
-        return fn(p);
+        std::vector<const void*> unknown;
+        for (std::size_t i = 0; i < sets.size(); ++i) {
+          sets[i](p, values[i]);
+          if (i < known.size() && !known[i]) unknown.push_back(addresses[i](p));
+        }
+        return fn(p, KnownParams<P>(p, std::move(unknown)));
       };
     t.run = [fn, ins, outs, sets, n_out, id = t.id](const std::vector<ValuePtr>& in_values,
                                                    const std::vector<ParamValue>& params, const Context& ctx) {
@@ -167,6 +201,7 @@ class NodeSpec {
   NodeSpec& add_param(ParamSpec s, M P::*member) {
     type_.params.push_back(std::move(s));
     setters_.push_back([member](P& p, const ParamValue& v) { p.*member = detail::from_param<M>(v); });
+    addresses_.push_back([member](const P& p) -> const void* { return &(p.*member); });
     return *this;
   }
 
@@ -174,7 +209,8 @@ class NodeSpec {
   std::vector<std::function<void(In&, const ValuePtr&)>> inputs_;
   std::vector<std::function<void(const Out&, std::vector<ValuePtr>&)>> outputs_;
   std::vector<std::function<void(P&, const ParamValue&)>> setters_;
-  std::function<std::pair<std::string, std::string>(const P&)> check_;
+  std::vector<std::function<const void*(const P&)>> addresses_;  ///< of each param's member, for KnownParams
+  std::function<std::pair<std::string, std::string>(const P&, const KnownParams<P>&)> check_;
 };
 
 }  // namespace mf

@@ -11,7 +11,7 @@ namespace mf {
 class Registry;
 
 /// Bumped whenever Registry, NodeType, Value or Context change in a way that breaks compiled plugins.
-inline constexpr int kPluginAbi = 1;
+inline constexpr int kPluginAbi = 2;  // 2: NodeType::check is told which params are known
 
 /// Loads one plugin; throws mf::Error naming the file and the problem (missing, not a plugin, wrong ABI).
 void load_plugin(Registry& registry, const std::filesystem::path& path);

@@ -243,6 +243,7 @@ class Executor {
         throw Error("param '" + spec.name + "' = " + param_text(value) + " (from " + from + ") " + *bad, spec.doc);
       values.push_back(value);
     }
+    validate_bound_params(pipe_, i, values);
     return values;
   }
 

@@ -206,6 +206,7 @@ int main(int argc, char** argv) {
       for (const auto& l : mf::plan_pipeline(reg, pipe, cache))
         std::cout << (l.status == "cached" ? "cached " : l.status == "run" ? "run    " : "maybe  ") << l.id << " (" << l.type << ")"
                   << (l.reason.empty() ? "" : ": " + l.reason) << "\n";
+      for (const auto& line : mf::plan_outputs(pipe)) std::cout << line << "\n";
       return 0;
     }
     if (*dot) {

@@ -2,6 +2,7 @@
 // plan/dot/nodes/cache subcommands, sweeps and plugins.
 #include <nlohmann/json.hpp>
 
+#include "framework/plugin.h"
 #include "test_support.h"
 
 namespace mf::test {
@@ -169,7 +170,8 @@ TEST_CASE("plan reports the changed param and runs nothing", "[cli]") {
                     "cached sp (image.smooth)\n"
                     "run    sq (image.smooth): param 'sigma_mm' changed: 2 -> 3\n"
                     "maybe  d (image.arith): waits for sq (skipped if its new output equals the cached one)\n"
-                    "maybe  st (image.stats): waits for d (skipped if its new output equals the cached one)\n");
+                    "maybe  st (image.stats): waits for d (skipped if its new output equals the cached one)\n"
+                    "write  difference -> " + (dir / "out/difference.mfv").string() + "\n");
   CHECK(cache_entry_count(dir / "cache") == entries);
 }
 
@@ -318,8 +320,9 @@ TEST_CASE("plugins load from --plugin and a wrong ABI is refused by the command 
   CHECK(env.out.rfind("example.threshold (version 1)\n", 0) == 0);
   auto wrong = run_morphflow(dir, {"--plugin", MF_WRONG_ABI_PLUGIN, "nodes"});
   CHECK(wrong.exit_code == 1);
-  CHECK(wrong.err == std::string("error: plugin ") + MF_WRONG_ABI_PLUGIN + " was built for plugin ABI 101, this morphflow has ABI 1\n"
-                     "help: rebuild the plugin against this version of morphflow\n");
+  CHECK(wrong.err == std::string("error: plugin ") + MF_WRONG_ABI_PLUGIN + " was built for plugin ABI " +
+                         std::to_string(kPluginAbi + 100) + ", this morphflow has ABI " + std::to_string(kPluginAbi) + "\n"
+                         "help: rebuild the plugin against this version of morphflow\n");
 }
 
 TEST_CASE("run on a missing graph file exits 2", "[cli]") {

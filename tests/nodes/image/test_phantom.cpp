@@ -195,8 +195,8 @@ TEST_CASE("the phantom node declares its ports and defaults", "[phantom]") {
   CHECK(t.outputs[1].type == "field");
   CHECK(t.inputs.empty());
   REQUIRE(t.check);
-  CHECK(t.check({std::vector<std::int64_t>{4, 4}, 2.0, 0.0, std::int64_t{1}, 0.0}).first == "dims must have three values");
-  CHECK(t.check({std::vector<std::int64_t>{4, 4, 4}, 2.0, 0.0, std::int64_t{1}, 0.0}).first.empty());
+  CHECK(t.check({std::vector<std::int64_t>{4, 4}, 2.0, 0.0, std::int64_t{1}, 0.0}, {}).first == "dims must have three values");
+  CHECK(t.check({std::vector<std::int64_t>{4, 4, 4}, 2.0, 0.0, std::int64_t{1}, 0.0}, {}).first.empty());
 }
 
 }  // namespace mf::nodes::image
