@@ -1,0 +1,132 @@
+#include "nodes/types/bspline.h"
+
+#include <Eigen/Dense>
+#include <cmath>
+
+namespace mf {
+
+IndexMap::IndexMap(const Grid& grid) : origin(grid.origin) {
+  Eigen::Matrix3d m;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) m(r, c) = grid.direction[3 * r + c] * grid.spacing[c];
+  const Eigen::Matrix3d inv = m.inverse();
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) inverse[3 * r + c] = inv(r, c);
+}
+
+BSplineField::BSplineField(const Grid& lattice)
+    : lattice(lattice), coefficients(3 * static_cast<std::size_t>(lattice.voxel_count()), 0.0) {}
+
+namespace {
+
+// The 4 lattice indices and weights along one axis; an axis of one control point has a single tap
+// (weight 1 at that layer: the field is constant across a 2D image's slice).
+struct Taps {
+  std::int64_t first = 0;
+  int count = 4;
+  std::array<double, 4> w{}, dw{};
+};
+
+Taps taps(double t, std::int64_t dim, bool derivative) {
+  Taps a;
+  if (dim == 1) {
+    a.first = 0;
+    a.count = 1;
+    a.w = {1, 0, 0, 0};
+    a.dw = {0, 0, 0, 0};
+    return a;
+  }
+  const double f = std::floor(t);
+  a.first = static_cast<std::int64_t>(f) - 1;
+  a.w = bspline_weights(t - f);
+  if (derivative) a.dw = bspline_derivative_weights(t - f);
+  return a;
+}
+
+}  // namespace
+
+std::array<double, 3> BSplineField::displacement(const IndexMap& map, const std::array<double, 3>& x) const {
+  const auto t = map(x);
+  const auto& d = lattice.dims;
+  const Taps a = taps(t[0], d[0], false), b = taps(t[1], d[1], false), c = taps(t[2], d[2], false);
+  std::array<double, 3> u{0, 0, 0};
+  for (int k = 0; k < c.count; ++k) {
+    const std::int64_t kk = c.first + k;
+    if (kk < 0 || kk >= d[2]) continue;
+    for (int j = 0; j < b.count; ++j) {
+      const std::int64_t jj = b.first + j;
+      if (jj < 0 || jj >= d[1]) continue;
+      const double wjk = b.w[j] * c.w[k];
+      const double* row = &coefficients[3 * static_cast<std::size_t>(d[0] * (jj + d[1] * kk))];
+      for (int i = 0; i < a.count; ++i) {
+        const std::int64_t ii = a.first + i;
+        if (ii < 0 || ii >= d[0]) continue;
+        const double w = a.w[i] * wjk;
+        const double* cp = row + 3 * ii;
+        u[0] += w * cp[0];
+        u[1] += w * cp[1];
+        u[2] += w * cp[2];
+      }
+    }
+  }
+  return u;
+}
+
+std::array<double, 3> BSplineField::displacement_and_gradient(const IndexMap& map, const std::array<double, 3>& x,
+                                                              std::array<double, 9>& gradient) const {
+  const auto t = map(x);
+  const auto& d = lattice.dims;
+  const Taps a = taps(t[0], d[0], true), b = taps(t[1], d[1], true), c = taps(t[2], d[2], true);
+  std::array<double, 3> u{0, 0, 0};
+  double du_dt[3][3] = {};  // du_r / dt_axis
+  for (int k = 0; k < c.count; ++k) {
+    const std::int64_t kk = c.first + k;
+    if (kk < 0 || kk >= d[2]) continue;
+    for (int j = 0; j < b.count; ++j) {
+      const std::int64_t jj = b.first + j;
+      if (jj < 0 || jj >= d[1]) continue;
+      for (int i = 0; i < a.count; ++i) {
+        const std::int64_t ii = a.first + i;
+        if (ii < 0 || ii >= d[0]) continue;
+        const double* cp = &coefficients[3 * static_cast<std::size_t>(ii + d[0] * (jj + d[1] * kk))];
+        const double w = a.w[i] * b.w[j] * c.w[k];
+        const double wt[3] = {a.dw[i] * b.w[j] * c.w[k], a.w[i] * b.dw[j] * c.w[k], a.w[i] * b.w[j] * c.dw[k]};
+        for (int r = 0; r < 3; ++r) {
+          u[r] += w * cp[r];
+          for (int ax = 0; ax < 3; ++ax) du_dt[r][ax] += wt[ax] * cp[r];
+        }
+      }
+    }
+  }
+  // Chain rule: dt_axis/dx_c is the index map's inverse matrix.
+  for (int r = 0; r < 3; ++r)
+    for (int col = 0; col < 3; ++col) {
+      double s = 0;
+      for (int ax = 0; ax < 3; ++ax) s += du_dt[r][ax] * map.inverse[3 * ax + col];
+      gradient[3 * r + col] = s;
+    }
+  return u;
+}
+
+Grid covering_lattice(const Grid& image, double spacing_mm) {
+  Grid g;
+  g.direction = image.direction;
+  std::array<double, 3> first_index{};
+  for (int a = 0; a < 3; ++a) {
+    if (image.dims[a] == 1) {
+      g.dims[a] = 1;
+      g.spacing[a] = image.spacing[a];
+      first_index[a] = 0;
+      continue;
+    }
+    const double extent = image.spacing[a] * static_cast<double>(image.dims[a] - 1);
+    const auto intervals = std::max<std::int64_t>(1, static_cast<std::int64_t>(std::ceil(extent / spacing_mm - 1e-9)));
+    g.spacing[a] = extent / static_cast<double>(intervals);
+    g.dims[a] = intervals + 3;  // one control point beyond each face, cubic support
+    first_index[a] = -g.spacing[a] / image.spacing[a];
+  }
+  g.origin = image.to_world(first_index);
+  return g;
+}
+
+}  // namespace mf

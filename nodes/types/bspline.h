@@ -1,0 +1,61 @@
+// Cubic B-spline free-form deformations (Rueckert 1999): the basis, and a control lattice evaluated exactly
+// (C2) at world points. Used as one element of a Transform chain.
+#pragma once
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "nodes/types/grid.h"
+
+namespace mf {
+
+/// Uniform cubic B-spline weights at fraction u in [0, 1): w[m] multiplies control point floor(t) - 1 + m.
+inline std::array<double, 4> bspline_weights(double u) {
+  const double v = 1 - u, u2 = u * u, u3 = u2 * u;
+  return {v * v * v / 6, (3 * u3 - 6 * u2 + 4) / 6, (-3 * u3 + 3 * u2 + 3 * u + 1) / 6, u3 / 6};
+}
+
+/// d/du of bspline_weights.
+inline std::array<double, 4> bspline_derivative_weights(double u) {
+  const double v = 1 - u;
+  return {-v * v / 2, (3 * u * u - 4 * u) / 2, (-3 * u * u + 2 * u + 1) / 2, u * u / 2};
+}
+
+/// A grid's world -> continuous-index map, inverted once (Grid::to_index inverts per call).
+struct IndexMap {
+  std::array<double, 9> inverse{};  ///< row-major (direction * diag(spacing))^-1
+  std::array<double, 3> origin{};
+  explicit IndexMap(const Grid& grid);
+  std::array<double, 3> operator()(const std::array<double, 3>& x) const {
+    const double d0 = x[0] - origin[0], d1 = x[1] - origin[1], d2 = x[2] - origin[2];
+    return {inverse[0] * d0 + inverse[1] * d1 + inverse[2] * d2, inverse[3] * d0 + inverse[4] * d1 + inverse[5] * d2,
+            inverse[6] * d0 + inverse[7] * d1 + inverse[8] * d2};
+  }
+};
+
+/// The displacement u(x) = sum_ijk B(t0 - i) B(t1 - j) B(t2 - k) c_ijk of a cubic B-spline on a control
+/// lattice, t = the continuous lattice index of x. `lattice` gives the world position of every control
+/// point (it usually extends one spacing beyond the image on each side, so the whole image is in full
+/// support); coefficients are world-mm RAS displacements, 3 per control point, x fastest. Control points
+/// beyond the lattice count as zero, so u fades to 0 within two spacings outside it.
+struct BSplineField {
+  Grid lattice;
+  std::vector<double> coefficients;  ///< 3 * lattice.voxel_count()
+
+  BSplineField() = default;
+  /// Zero coefficients on `lattice`.
+  explicit BSplineField(const Grid& lattice);
+
+  /// u at world point x; `map` must be IndexMap(lattice).
+  std::array<double, 3> displacement(const IndexMap& map, const std::array<double, 3>& x) const;
+  /// u at x and its gradient du_r/dx_c (row-major 3x3, world mm / mm).
+  std::array<double, 3> displacement_and_gradient(const IndexMap& map, const std::array<double, 3>& x,
+                                                  std::array<double, 9>& gradient) const;
+};
+
+/// The lattice that covers `image` with control points every `spacing_mm` (rounded so the lattice spans
+/// the image exactly on each axis, at most spacing_mm apart) plus one control point beyond each face,
+/// in the image's orientation. An axis of one voxel gets a single control layer (2D images).
+Grid covering_lattice(const Grid& image, double spacing_mm);
+
+}  // namespace mf
