@@ -104,76 +104,68 @@ std::array<double, 3> sample_field(const Field& field, const IndexMap& map, cons
   return u;
 }
 
-// The chain with every element's world-to-index map computed once, for sampling many points.
-class CompiledChain {
- public:
-  explicit CompiledChain(const Transform& t) : elements_(t.elements) {
-    maps_.reserve(elements_.size());
-    for (const auto& e : elements_) {
-      if (e.kind == TransformElement::Kind::Displacement) maps_.emplace_back(e.field->grid);
-      else if (e.kind == TransformElement::Kind::BSpline) maps_.emplace_back(e.bspline->lattice);
-      else maps_.emplace_back(Grid{});
-    }
-  }
-
-  std::array<double, 3> apply(std::array<double, 3> p) const {
-    for (std::size_t i = 0; i < elements_.size(); ++i) p = step(i, p, nullptr);
-    return p;
-  }
-
-  std::array<double, 3> apply_with_jacobian(std::array<double, 3> p, std::array<double, 9>& jac) const {
-    jac = {1, 0, 0, 0, 1, 0, 0, 0, 1};
-    std::array<double, 9> local, next;
-    for (std::size_t i = 0; i < elements_.size(); ++i) {
-      p = step(i, p, &local);
-      for (int r = 0; r < 3; ++r)
-        for (int c = 0; c < 3; ++c)
-          next[3 * r + c] = local[3 * r] * jac[c] + local[3 * r + 1] * jac[3 + c] + local[3 * r + 2] * jac[6 + c];
-      jac = next;
-    }
-    return p;
-  }
-
- private:
-  // One element applied to p; `jac` (if given) receives the element's own Jacobian at p.
-  std::array<double, 3> step(std::size_t i, const std::array<double, 3>& p, std::array<double, 9>* jac) const {
-    const auto& e = elements_[i];
-    if (e.kind == TransformElement::Kind::Affine) {
-      const auto& m = e.matrix;
-      if (jac) *jac = {m[0], m[1], m[2], m[4], m[5], m[6], m[8], m[9], m[10]};
-      return {m[0] * p[0] + m[1] * p[1] + m[2] * p[2] + m[3], m[4] * p[0] + m[5] * p[1] + m[6] * p[2] + m[7],
-              m[8] * p[0] + m[9] * p[1] + m[10] * p[2] + m[11]};
-    }
-    std::array<double, 3> u;
-    if (e.kind == TransformElement::Kind::Displacement) {
-      u = sample_field(*e.field, maps_[i], p, jac);
-    } else if (jac) {
-      u = e.bspline->displacement_and_gradient(maps_[i], p, *jac);
-    } else {
-      u = e.bspline->displacement(maps_[i], p);
-    }
-    if (jac) (*jac)[0] += 1, (*jac)[4] += 1, (*jac)[8] += 1;
-    return {p[0] + u[0], p[1] + u[1], p[2] + u[2]};
-  }
-
-  const std::vector<TransformElement>& elements_;
-  std::vector<IndexMap> maps_;
-};
-
 }  // namespace
+
+TransformSampler::TransformSampler(const Transform& t) : elements_(t.elements) {
+  maps_.reserve(elements_.size());
+  for (const auto& e : elements_) {
+    if (e.kind == TransformElement::Kind::Displacement) maps_.emplace_back(e.field->grid);
+    else if (e.kind == TransformElement::Kind::BSpline) maps_.emplace_back(e.bspline->lattice);
+    else maps_.emplace_back(Grid{});
+  }
+}
+
+std::array<double, 3> TransformSampler::apply(std::array<double, 3> p) const {
+  for (std::size_t i = 0; i < elements_.size(); ++i) p = step(i, p, nullptr);
+  return p;
+}
+
+std::array<double, 3> TransformSampler::apply_with_jacobian(std::array<double, 3> p, std::array<double, 9>& jac) const {
+  jac = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+  std::array<double, 9> local, next;
+  for (std::size_t i = 0; i < elements_.size(); ++i) {
+    p = step(i, p, &local);
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c)
+        next[3 * r + c] = local[3 * r] * jac[c] + local[3 * r + 1] * jac[3 + c] + local[3 * r + 2] * jac[6 + c];
+    jac = next;
+  }
+  return p;
+}
+
+// One element applied to p; `jac` (if given) receives the element's own Jacobian at p.
+std::array<double, 3> TransformSampler::step(std::size_t i, const std::array<double, 3>& p, std::array<double, 9>* jac) const {
+  const auto& e = elements_[i];
+  if (e.kind == TransformElement::Kind::Affine) {
+    const auto& m = e.matrix;
+    if (jac) *jac = {m[0], m[1], m[2], m[4], m[5], m[6], m[8], m[9], m[10]};
+    return {m[0] * p[0] + m[1] * p[1] + m[2] * p[2] + m[3], m[4] * p[0] + m[5] * p[1] + m[6] * p[2] + m[7],
+            m[8] * p[0] + m[9] * p[1] + m[10] * p[2] + m[11]};
+  }
+  std::array<double, 3> u;
+  if (e.kind == TransformElement::Kind::Displacement) {
+    u = sample_field(*e.field, maps_[i], p, jac);
+  } else if (jac) {
+    u = e.bspline->displacement_and_gradient(maps_[i], p, *jac);
+  } else {
+    u = e.bspline->displacement(maps_[i], p);
+  }
+  if (jac) (*jac)[0] += 1, (*jac)[4] += 1, (*jac)[8] += 1;
+  return {p[0] + u[0], p[1] + u[1], p[2] + u[2]};
+}
 
 std::array<double, 3> sample_displacement(const Field& field, const std::array<double, 3>& x) {
   return sample_field(field, IndexMap(field.grid), x, nullptr);
 }
 
-std::array<double, 3> Transform::apply(const std::array<double, 3>& x) const { return CompiledChain(*this).apply(x); }
+std::array<double, 3> Transform::apply(const std::array<double, 3>& x) const { return TransformSampler(*this).apply(x); }
 
 std::array<double, 3> Transform::apply_with_jacobian(const std::array<double, 3>& x, std::array<double, 9>& jacobian) const {
-  return CompiledChain(*this).apply_with_jacobian(x, jacobian);
+  return TransformSampler(*this).apply_with_jacobian(x, jacobian);
 }
 
 void Transform::apply_batch(std::vector<std::array<double, 3>>& points) const {
-  const CompiledChain chain(*this);
+  const TransformSampler chain(*this);
   parallel_for(0, static_cast<std::int64_t>(points.size()), 1024, [&](std::int64_t lo, std::int64_t hi) {
     for (std::int64_t i = lo; i < hi; ++i) points[i] = chain.apply(points[i]);
   });
@@ -181,7 +173,7 @@ void Transform::apply_batch(std::vector<std::array<double, 3>>& points) const {
 
 std::shared_ptr<Field> Transform::to_field(const Grid& grid) const {
   auto field = std::make_shared<Field>(grid);
-  const CompiledChain chain(*this);
+  const TransformSampler chain(*this);
   const std::int64_t nx = grid.dims[0], ny = grid.dims[1];
   parallel_for(0, grid.dims[1] * grid.dims[2], 4, [&](std::int64_t lo, std::int64_t hi) {
     for (std::int64_t row = lo; row < hi; ++row) {

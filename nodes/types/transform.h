@@ -58,6 +58,22 @@ class Transform final : public Value {
   static std::shared_ptr<const Value> decode(ByteReader& in);
 };
 
+/// A transform prepared for sampling many points: every element's world-to-index inverse computed once.
+/// Holds a reference: the transform must outlive it. Thread-safe (const).
+class TransformSampler {
+ public:
+  explicit TransformSampler(const Transform& t);
+  std::array<double, 3> apply(std::array<double, 3> x) const;
+  /// T(x) and dT/dx (row-major 3x3), by the chain rule through every element.
+  std::array<double, 3> apply_with_jacobian(std::array<double, 3> x, std::array<double, 9>& jacobian) const;
+  bool is_identity() const { return elements_.empty(); }
+
+ private:
+  std::array<double, 3> step(std::size_t i, const std::array<double, 3>& p, std::array<double, 9>* jac) const;
+  const std::vector<TransformElement>& elements_;
+  std::vector<IndexMap> maps_;
+};
+
 /// Trilinear sample of a field's displacement at a world point (zero outside the grid).
 std::array<double, 3> sample_displacement(const Field& field, const std::array<double, 3>& x);
 
