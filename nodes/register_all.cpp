@@ -4,6 +4,7 @@
 #include "nodes/denoise/register_denoise.h"
 #include "nodes/image/register_image.h"
 #include "nodes/io/register_io.h"
+#include "nodes/transform/register_transform.h"
 #include "nodes/types/register_types.h"
 
 namespace mf {
@@ -13,6 +14,7 @@ void register_builtin(Registry& registry) {
   register_image_nodes(registry);
   register_io_formats(registry);
   register_denoise_nodes(registry);
+  register_transform_nodes(registry);
 }
 
 }  // namespace mf

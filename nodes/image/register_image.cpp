@@ -3,8 +3,10 @@
 #include "framework/registry.h"
 #include "nodes/image/arith.h"
 #include "nodes/image/phantom.h"
+#include "nodes/image/resample.h"
 #include "nodes/image/smooth.h"
 #include "nodes/image/stats.h"
+#include "nodes/image/warp.h"
 
 namespace mf {
 
@@ -13,6 +15,8 @@ void register_image_nodes(Registry& r) {
   r.add(nodes::image::smooth_node());
   r.add(nodes::image::arith_node());
   r.add(nodes::image::stats_node());
+  r.add(nodes::image::warp_node());
+  r.add(nodes::image::resample_node());
 }
 
 }  // namespace mf

@@ -1,0 +1,158 @@
+#include "nodes/image/interpolate.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "framework/context.h"
+#include "framework/error.h"
+
+namespace mf {
+
+Interpolation interpolation_from_name(const std::string& name) {
+  if (name == "linear") return Interpolation::Linear;
+  if (name == "cubic") return Interpolation::Cubic;
+  throw Error("unknown interpolation '" + name + "'", "use linear or cubic");
+}
+
+namespace {
+
+// Mirror an index into [0, n): ... 2 1 | 0 1 2 ... n-1 | n-2 ... (whole-sample symmetry).
+inline std::int64_t mirror(std::int64_t i, std::int64_t n) {
+  if (n == 1) return 0;
+  const std::int64_t period = 2 * (n - 1);
+  i %= period;
+  if (i < 0) i += period;
+  return i < n ? i : period - i;
+}
+
+// The causal and anticausal recursions of the cubic B-spline prefilter on one line (Unser, Aldroubi &
+// Eden 1993; mirror-boundary initial values as in Thevenaz, Blu & Unser 2000).
+void prefilter_line(double* c, std::int64_t n) {
+  if (n < 2) return;
+  const double z = std::sqrt(3.0) - 2.0;
+  const double gain = (1 - z) * (1 - 1 / z);
+  for (std::int64_t i = 0; i < n; ++i) c[i] *= gain;
+  // Initial causal value: the mirror-extended sum, truncated where z^k is below float precision.
+  const auto horizon = static_cast<std::int64_t>(std::ceil(std::log(1e-9) / std::log(std::abs(z))));
+  double sum = c[0];
+  if (horizon < n) {
+    double zn = z;
+    for (std::int64_t k = 1; k < horizon; ++k, zn *= z) sum += zn * c[k];
+  } else {
+    double zn = z, z2n = std::pow(z, static_cast<double>(n - 1));
+    const double iz = 1 / z;
+    sum = c[0] + z2n * c[n - 1];
+    z2n *= z2n * iz;
+    for (std::int64_t k = 1; k < n - 1; ++k) {
+      sum += (zn + z2n) * c[k];
+      zn *= z;
+      z2n *= iz;
+    }
+    sum /= 1 - zn * zn;
+  }
+  c[0] = sum;
+  for (std::int64_t i = 1; i < n; ++i) c[i] += z * c[i - 1];
+  c[n - 1] = (z / (z * z - 1)) * (z * c[n - 2] + c[n - 1]);
+  for (std::int64_t i = n - 2; i >= 0; --i) c[i] = z * (c[i + 1] - c[i]);
+}
+
+}  // namespace
+
+void bspline_prefilter(std::vector<float>& data, const std::array<std::int64_t, 3>& dims) {
+  const std::int64_t strides[3] = {1, dims[0], dims[0] * dims[1]};
+  for (int axis = 0; axis < 3; ++axis) {
+    const std::int64_t n = dims[axis];
+    if (n < 2) continue;
+    const int a1 = axis == 0 ? 1 : 0, a2 = axis == 2 ? 1 : 2;  // the two other axes
+    const std::int64_t lines = dims[a1] * dims[a2];
+    parallel_for(0, lines, 64, [&](std::int64_t lo, std::int64_t hi) {
+      std::vector<double> line(static_cast<std::size_t>(n));
+      for (std::int64_t l = lo; l < hi; ++l) {
+        const std::int64_t start = (l % dims[a1]) * strides[a1] + (l / dims[a1]) * strides[a2];
+        for (std::int64_t i = 0; i < n; ++i) line[i] = data[start + i * strides[axis]];
+        prefilter_line(line.data(), n);
+        for (std::int64_t i = 0; i < n; ++i) data[start + i * strides[axis]] = static_cast<float>(line[i]);
+      }
+    });
+  }
+}
+
+ImageSampler::ImageSampler(const Image& image, Interpolation mode) : image_(image), mode_(mode), map_(image.grid) {
+  if (mode_ == Interpolation::Cubic) {
+    coefficients_ = image.data;
+    bspline_prefilter(coefficients_, image.grid.dims);
+  }
+}
+
+float ImageSampler::at_index(const std::array<double, 3>& ijk_in, float outside) const {
+  std::array<double, 3> ijk = ijk_in;
+  const auto& d = image_.grid.dims;
+  for (int a = 0; a < 3; ++a) {
+    const double hi = static_cast<double>(d[a] - 1);
+    if (!(ijk[a] >= -0.5 && ijk[a] <= hi + 0.5)) return outside;  // also catches NaN
+    ijk[a] = std::clamp(ijk[a], 0.0, hi);
+  }
+  return mode_ == Interpolation::Linear ? linear(ijk) : cubic(ijk);
+}
+
+float ImageSampler::linear(const std::array<double, 3>& ijk) const {
+  const auto& d = image_.grid.dims;
+  std::int64_t b[3];
+  double f[3];
+  for (int a = 0; a < 3; ++a) {
+    b[a] = std::min<std::int64_t>(static_cast<std::int64_t>(ijk[a]), std::max<std::int64_t>(d[a] - 2, 0));
+    f[a] = ijk[a] - static_cast<double>(b[a]);
+  }
+  const std::int64_t sx = d[0] > 1 ? 1 : 0, sy = d[1] > 1 ? d[0] : 0, sz = d[2] > 1 ? d[0] * d[1] : 0;
+  const float* p = &image_.data[static_cast<std::size_t>(b[0] + d[0] * (b[1] + d[1] * b[2]))];
+  const double c00 = p[0] + f[0] * (p[sx] - p[0]), c10 = p[sy] + f[0] * (p[sy + sx] - p[sy]);
+  const double c01 = p[sz] + f[0] * (p[sz + sx] - p[sz]), c11 = p[sz + sy] + f[0] * (p[sz + sy + sx] - p[sz + sy]);
+  const double c0 = c00 + f[1] * (c10 - c00), c1 = c01 + f[1] * (c11 - c01);
+  return static_cast<float>(c0 + f[2] * (c1 - c0));
+}
+
+float ImageSampler::cubic(const std::array<double, 3>& ijk) const {
+  const auto& d = image_.grid.dims;
+  std::int64_t idx[3][4];
+  std::array<double, 4> w[3];
+  int taps[3];
+  for (int a = 0; a < 3; ++a) {
+    if (d[a] == 1) {
+      taps[a] = 1;
+      idx[a][0] = 0;
+      w[a] = {1, 0, 0, 0};
+      continue;
+    }
+    taps[a] = 4;
+    const double fl = std::floor(ijk[a]);
+    w[a] = bspline_weights(ijk[a] - fl);
+    for (int m = 0; m < 4; ++m) idx[a][m] = mirror(static_cast<std::int64_t>(fl) - 1 + m, d[a]);
+  }
+  double v = 0;
+  for (int k = 0; k < taps[2]; ++k)
+    for (int j = 0; j < taps[1]; ++j) {
+      const float* row = &coefficients_[static_cast<std::size_t>(d[0] * (idx[1][j] + d[1] * idx[2][k]))];
+      double r = 0;
+      for (int i = 0; i < taps[0]; ++i) r += w[0][i] * row[idx[0][i]];
+      v += w[1][j] * w[2][k] * r;
+    }
+  return static_cast<float>(v);
+}
+
+Image warp_image(const Image& moving, const Grid& target, const Transform& t, Interpolation mode, float outside) {
+  Image out(target);
+  const ImageSampler sampler(moving, mode);
+  const TransformSampler chain(t);
+  const std::int64_t nx = target.dims[0], ny = target.dims[1];
+  parallel_for(0, target.dims[1] * target.dims[2], 4, [&](std::int64_t lo, std::int64_t hi) {
+    for (std::int64_t row = lo; row < hi; ++row) {
+      const double j = static_cast<double>(row % ny), k = static_cast<double>(row / ny);
+      float* dst = &out.data[static_cast<std::size_t>(nx * row)];
+      for (std::int64_t i = 0; i < nx; ++i)
+        dst[i] = sampler.at_world(chain.apply(target.to_world({static_cast<double>(i), j, k})), outside);
+    }
+  });
+  return out;
+}
+
+}  // namespace mf

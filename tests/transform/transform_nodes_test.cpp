@@ -1,0 +1,71 @@
+#include <catch2/catch.hpp>
+
+#include "nodes/transform/compose.h"
+#include "nodes/transform/jacobian.h"
+#include "nodes/transform/to_field.h"
+
+using namespace mf;
+using namespace mf::nodes::transform;
+
+namespace {
+
+std::shared_ptr<Image> reference_image() {
+  Grid g;
+  g.dims = {10, 9, 8};
+  g.spacing = {2, 2, 2};
+  g.origin = {-9, -8, -7};
+  return std::make_shared<Image>(g);
+}
+
+std::shared_ptr<Transform> ffd_transform(double amplitude) {
+  Grid lattice;
+  lattice.dims = {5, 5, 5};
+  lattice.spacing = {6, 6, 6};
+  lattice.origin = {-15, -14, -13};
+  auto b = std::make_shared<BSplineField>(lattice);
+  b->coefficients[3 * lattice.index(2, 2, 2)] = amplitude;      // centre control point pushed along +x
+  b->coefficients[3 * lattice.index(3, 2, 2)] = -amplitude;     // its +x neighbour pulled back
+  return Transform().prepend(TransformElement::ffd(b));
+}
+
+}  // namespace
+
+TEST_CASE("transform.to_field equals the transform sampled at each voxel centre") {
+  const auto ref = reference_image();
+  const auto t = ffd_transform(2.0)->append(TransformElement::affine({1, 0, 0, 3, 0, 1, 0, -1, 0, 0, 1, 0.5, 0, 0, 0, 1}));
+  const auto f = to_field_run({t, ref}, {}, null_context()).field;
+  REQUIRE(f->grid.same_geometry(ref->grid));
+  for (std::int64_t v = 0; v < ref->grid.voxel_count(); v += 37) {
+    const std::int64_t i = v % 10, j = (v / 10) % 9, k = v / 90;
+    const auto x = ref->grid.to_world({double(i), double(j), double(k)});
+    const auto y = t->apply(x);
+    for (int a = 0; a < 3; ++a) CHECK(f->data[3 * v + a] == Approx(y[a] - x[a]).margin(1e-5));
+  }
+}
+
+TEST_CASE("transform.jacobian of a uniform scaling is its volume factor everywhere") {
+  const auto t = Transform::affine({2, 0, 0, 1, 0, 1.5, 0, 0, 0, 0, 0.5, 0, 0, 0, 0, 1});
+  const auto out = jacobian_run({t, reference_image(), nullptr}, {}, null_context());
+  CHECK(out.stats->get("min_det").value() == Approx(1.5));
+  CHECK(out.stats->get("max_det").value() == Approx(1.5));
+  CHECK(out.stats->get("fold_fraction").value() == 0);
+}
+
+TEST_CASE("transform.jacobian finds the folds of an FFD pushed past its injectivity bound, and none below it") {
+  const auto gentle = jacobian_run({ffd_transform(0.4 * 6), reference_image(), nullptr}, {}, null_context());
+  CHECK(gentle.stats->get("min_det").value() > 0);
+  CHECK(gentle.stats->get("folded_voxels").value() == 0);
+  const auto wild = jacobian_run({ffd_transform(4 * 6), reference_image(), nullptr}, {}, null_context());
+  CHECK(wild.stats->get("min_det").value() < 0);
+  CHECK(wild.stats->get("folded_voxels").value() > 0);
+  CHECK(wild.stats->get("fold_fraction").value() < 1);
+}
+
+TEST_CASE("transform.compose applies first, then second") {
+  const auto shift = Transform::affine({1, 0, 0, 10, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1});
+  const auto scale = Transform::affine({2, 0, 0, 0, 0, 2, 0, 0, 0, 0, 2, 0, 0, 0, 0, 1});
+  const auto t = compose_run({shift, scale}, {}, null_context()).transform;
+  const auto y = t->apply({1, 1, 1});
+  CHECK(y[0] == Approx(22));
+  CHECK(y[1] == Approx(2));
+}
