@@ -2,10 +2,14 @@
 
 #include "framework/registry.h"
 #include "nodes/image/arith.h"
+#include "nodes/image/crop.h"
+#include "nodes/image/match_intensity.h"
+#include "nodes/image/pad_common.h"
 #include "nodes/image/phantom.h"
 #include "nodes/image/resample.h"
 #include "nodes/image/smooth.h"
 #include "nodes/image/stats.h"
+#include "nodes/image/threshold.h"
 #include "nodes/image/warp.h"
 
 namespace mf {
@@ -17,6 +21,10 @@ void register_image_nodes(Registry& r) {
   r.add(nodes::image::stats_node());
   r.add(nodes::image::warp_node());
   r.add(nodes::image::resample_node());
+  r.add(nodes::image::crop_node());
+  r.add(nodes::image::pad_common_node());
+  r.add(nodes::image::threshold_node());
+  r.add(nodes::image::match_intensity_node());
 }
 
 }  // namespace mf

@@ -1,0 +1,116 @@
+#include "nodes/image/match_intensity.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace mf::nodes::image {
+
+double otsu_threshold(const std::vector<float>& values) {
+  const auto [mn, mx] = std::minmax_element(values.begin(), values.end());
+  const double lo = *mn, hi = *mx;
+  if (!(hi > lo)) return lo;
+  constexpr int kBins = 256;
+  std::vector<double> hist(kBins, 0);
+  for (float v : values) hist[std::min(kBins - 1, static_cast<int>((v - lo) / (hi - lo) * kBins))] += 1;
+  const double total = static_cast<double>(values.size());
+  double sum_all = 0;
+  for (int b = 0; b < kBins; ++b) sum_all += b * hist[b];
+  double w0 = 0, sum0 = 0, best = -1;
+  int best_bin = 0;
+  for (int b = 0; b < kBins - 1; ++b) {
+    w0 += hist[b];
+    sum0 += b * hist[b];
+    const double w1 = total - w0;
+    if (w0 == 0 || w1 == 0) continue;
+    const double m0 = sum0 / w0, m1 = (sum_all - sum0) / w1;
+    const double between = w0 * w1 * (m0 - m1) * (m0 - m1);
+    if (between > best) best = between, best_bin = b;
+  }
+  return lo + (best_bin + 1) * (hi - lo) / kBins;
+}
+
+namespace {
+
+// The image's foreground intensities, sorted: inside the mask, or above Otsu's threshold.
+std::vector<float> foreground(const Image& img, const Image* mask, const char* which) {
+  std::vector<float> fg;
+  if (mask) {
+    if (!mask->grid.same_geometry(img.grid, 1e-4))
+      throw Error(std::string(which) + "_mask (" + mask->grid.describe() + ") is not on the " + which + " image's grid (" +
+                      img.grid.describe() + ")",
+                  "resample the mask onto its image's grid");
+    for (std::size_t v = 0; v < img.data.size(); ++v)
+      if (mask->data[v] > 0.5f) fg.push_back(img.data[v]);
+  } else {
+    const double t = otsu_threshold(img.data);
+    for (float v : img.data)
+      if (v > t) fg.push_back(v);
+  }
+  if (fg.size() < 100)
+    throw Error(std::string("the ") + which + " image's foreground has " + std::to_string(fg.size()) + " voxels",
+                std::string("give a ") + which + "_mask, or check that the image has contrast");
+  std::sort(fg.begin(), fg.end());
+  return fg;
+}
+
+double percentile(const std::vector<float>& sorted, double pct) {
+  const double pos = pct / 100 * static_cast<double>(sorted.size() - 1);
+  const auto i = static_cast<std::size_t>(pos);
+  const double f = pos - static_cast<double>(i);
+  return i + 1 < sorted.size() ? sorted[i] * (1 - f) + sorted[i + 1] * f : sorted[i];
+}
+
+}  // namespace
+
+MatchIntensityOut match_intensity_run(const MatchIntensityIn& in, const MatchIntensityParams& p, const Context&) {
+  const auto mov = foreground(*in.moving, in.moving_mask.get(), "moving");
+  const auto fix = foreground(*in.fixed, in.fixed_mask.get(), "fixed");
+  std::vector<double> from, to;
+  auto landmarks = std::make_shared<Scalars>();
+  for (double pct : p.percentiles) {
+    from.push_back(percentile(mov, pct));
+    to.push_back(percentile(fix, pct));
+    landmarks->set("moving_p" + std::to_string(static_cast<int>(pct)), from.back(), "intensity")
+        .set("fixed_p" + std::to_string(static_cast<int>(pct)), to.back(), "intensity");
+  }
+  for (std::size_t i = 1; i < from.size(); ++i)
+    if (!(from[i] > from[i - 1]))
+      throw Error("the moving image's foreground has the same intensity at percentiles " + std::to_string(p.percentiles[i - 1]) +
+                      " and " + std::to_string(p.percentiles[i]),
+                  "the moving image has too little contrast for matching; use fewer percentiles or skip this node");
+  auto out = std::make_shared<Image>(in.moving->grid);
+  // Piecewise linear through the landmarks; below the first and above the last, the end segments extended.
+  const std::size_t n = from.size();
+  for (std::size_t v = 0; v < out->data.size(); ++v) {
+    const double x = in.moving->data[v];
+    const std::size_t seg =
+        std::clamp<std::size_t>(static_cast<std::size_t>(std::upper_bound(from.begin(), from.end(), x) - from.begin()), 1, n - 1);
+    const double t = (x - from[seg - 1]) / (from[seg] - from[seg - 1]);
+    out->data[v] = static_cast<float>(to[seg - 1] + t * (to[seg] - to[seg - 1]));
+  }
+  return {out, landmarks};
+}
+
+NodeType match_intensity_node() {
+  return NodeSpec<MatchIntensityIn, MatchIntensityOut, MatchIntensityParams>("image.match_intensity", 1)
+      .doc("Maps the moving image's intensities onto the fixed image's, piecewise linearly between percentiles "
+           "of their foregrounds (masks, or Otsu's threshold), so SAD/SSD compare two scanners' images.")
+      .input("moving", &MatchIntensityIn::moving, "image whose intensities are mapped")
+      .input("fixed", &MatchIntensityIn::fixed, "image whose intensity scale is the target")
+      .optional_input("moving_mask", &MatchIntensityIn::moving_mask, "moving foreground (default: above Otsu)")
+      .optional_input("fixed_mask", &MatchIntensityIn::fixed_mask, "fixed foreground (default: above Otsu)")
+      .output("matched", &MatchIntensityOut::matched, "the moving image on the fixed image's intensity scale")
+      .output("landmarks", &MatchIntensityOut::landmarks, "the percentile intensities of both images")
+      .param("percentiles", &MatchIntensityParams::percentiles, "%", in_range(0.0, 100.0),
+             "landmark percentiles of the foregrounds, increasing")
+      .check([](const MatchIntensityParams& p) -> std::pair<std::string, std::string> {
+        if (p.percentiles.size() < 2) return {"percentiles needs at least 2 values", "e.g. [2, 50, 98]"};
+        for (std::size_t i = 1; i < p.percentiles.size(); ++i)
+          if (!(p.percentiles[i] > p.percentiles[i - 1]))
+            return {"percentiles must increase", "sort them and drop repeats"};
+        return {"", ""};
+      })
+      .run(&match_intensity_run);
+}
+
+}  // namespace mf::nodes::image
