@@ -4,6 +4,7 @@
 #include "nodes/denoise/register_denoise.h"
 #include "nodes/image/register_image.h"
 #include "nodes/io/register_io.h"
+#include "nodes/register/register_register.h"
 #include "nodes/transform/register_transform.h"
 #include "nodes/types/register_types.h"
 
@@ -15,6 +16,7 @@ void register_builtin(Registry& registry) {
   register_io_formats(registry);
   register_denoise_nodes(registry);
   register_transform_nodes(registry);
+  register_registration_nodes(registry);
 }
 
 }  // namespace mf

@@ -111,6 +111,76 @@ float ImageSampler::linear(const std::array<double, 3>& ijk) const {
   return static_cast<float>(c0 + f[2] * (c1 - c0));
 }
 
+bool ImageSampler::linear_with_gradient(const std::array<double, 3>& x, float& value, std::array<double, 3>& gradient) const {
+  std::array<double, 3> ijk = map_(x);
+  const auto& d = image_.grid.dims;
+  std::int64_t b[3];
+  double f[3];
+  for (int a = 0; a < 3; ++a) {
+    const double hi = static_cast<double>(d[a] - 1);
+    if (!(ijk[a] >= -0.5 && ijk[a] <= hi + 0.5)) return false;
+    ijk[a] = std::clamp(ijk[a], 0.0, hi);
+    b[a] = std::min<std::int64_t>(static_cast<std::int64_t>(ijk[a]), std::max<std::int64_t>(d[a] - 2, 0));
+    f[a] = ijk[a] - static_cast<double>(b[a]);
+  }
+  const std::int64_t sx = d[0] > 1 ? 1 : 0, sy = d[1] > 1 ? d[0] : 0, sz = d[2] > 1 ? d[0] * d[1] : 0;
+  const float* p = &image_.data[static_cast<std::size_t>(b[0] + d[0] * (b[1] + d[1] * b[2]))];
+  const double v000 = p[0], v100 = p[sx], v010 = p[sy], v110 = p[sy + sx];
+  const double v001 = p[sz], v101 = p[sz + sx], v011 = p[sz + sy], v111 = p[sz + sy + sx];
+  const double c00 = v000 + f[0] * (v100 - v000), c10 = v010 + f[0] * (v110 - v010);
+  const double c01 = v001 + f[0] * (v101 - v001), c11 = v011 + f[0] * (v111 - v011);
+  const double c0 = c00 + f[1] * (c10 - c00), c1 = c01 + f[1] * (c11 - c01);
+  value = static_cast<float>(c0 + f[2] * (c1 - c0));
+  // Derivatives along the three index axes (zero along an axis of one voxel: sx/sy/sz = 0 there).
+  const double dx0 = (v100 - v000) + f[1] * ((v110 - v010) - (v100 - v000));
+  const double dx1 = (v101 - v001) + f[1] * ((v111 - v011) - (v101 - v001));
+  const double di = dx0 + f[2] * (dx1 - dx0);
+  const double dj = (c10 - c00) + f[2] * ((c11 - c01) - (c10 - c00));
+  const double dk = c1 - c0;
+  // World gradient = (d index / d world)^T (d value / d index).
+  const auto& m = map_.inverse;
+  for (int c = 0; c < 3; ++c) gradient[c] = m[c] * di + m[3 + c] * dj + m[6 + c] * dk;
+  return true;
+}
+
+bool ImageSampler::value_and_gradient(const std::array<double, 3>& x, float& value, std::array<double, 3>& gradient) const {
+  if (mode_ == Interpolation::Linear) return linear_with_gradient(x, value, gradient);
+  std::array<double, 3> ijk = map_(x);
+  const auto& d = image_.grid.dims;
+  std::int64_t idx[3][4];
+  std::array<double, 4> w[3], dw[3];
+  int taps[3];
+  for (int a = 0; a < 3; ++a) {
+    const double hi = static_cast<double>(d[a] - 1);
+    if (!(ijk[a] >= -0.5 && ijk[a] <= hi + 0.5)) return false;
+    ijk[a] = std::clamp(ijk[a], 0.0, hi);
+    if (d[a] == 1) {
+      taps[a] = 1, idx[a][0] = 0, w[a] = {1, 0, 0, 0}, dw[a] = {0, 0, 0, 0};
+      continue;
+    }
+    taps[a] = 4;
+    const double fl = std::floor(ijk[a]);
+    w[a] = bspline_weights(ijk[a] - fl);
+    dw[a] = bspline_derivative_weights(ijk[a] - fl);
+    for (int m = 0; m < 4; ++m) idx[a][m] = mirror(static_cast<std::int64_t>(fl) - 1 + m, d[a]);
+  }
+  double v = 0, di = 0, dj = 0, dk = 0;
+  for (int k = 0; k < taps[2]; ++k)
+    for (int j = 0; j < taps[1]; ++j) {
+      const float* row = &coefficients_[static_cast<std::size_t>(d[0] * (idx[1][j] + d[1] * idx[2][k]))];
+      double r = 0, rd = 0;
+      for (int i = 0; i < taps[0]; ++i) r += w[0][i] * row[idx[0][i]], rd += dw[0][i] * row[idx[0][i]];
+      v += w[1][j] * w[2][k] * r;
+      di += w[1][j] * w[2][k] * rd;
+      dj += dw[1][j] * w[2][k] * r;
+      dk += w[1][j] * dw[2][k] * r;
+    }
+  value = static_cast<float>(v);
+  const auto& m = map_.inverse;
+  for (int c = 0; c < 3; ++c) gradient[c] = m[c] * di + m[3 + c] * dj + m[6 + c] * dk;
+  return true;
+}
+
 float ImageSampler::cubic(const std::array<double, 3>& ijk) const {
   const auto& d = image_.grid.dims;
   std::int64_t idx[3][4];

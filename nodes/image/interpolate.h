@@ -24,6 +24,11 @@ class ImageSampler {
   ImageSampler(const Image& image, Interpolation mode);
   float at_world(const std::array<double, 3>& x, float outside) const { return at_index(map_(x), outside); }
   float at_index(const std::array<double, 3>& ijk, float outside) const;
+  /// Trilinear value at world point x and its world-space gradient (the exact derivative of the
+  /// trilinear interpolant); false, leaving both untouched, beyond half a voxel outside the grid.
+  bool linear_with_gradient(const std::array<double, 3>& x, float& value, std::array<double, 3>& gradient) const;
+  /// The same with the sampler's own interpolation (cubic: C1 everywhere, which gradient-based optimisers want).
+  bool value_and_gradient(const std::array<double, 3>& x, float& value, std::array<double, 3>& gradient) const;
   const IndexMap& index_map() const { return map_; }
 
  private:
