@@ -11,7 +11,7 @@
 #include "nodes/register/metric.h"
 #include "nodes/register/pyramid.h"
 
-namespace mf::nodes::reg {
+namespace mf::nodes::registration {
 
 namespace {
 
@@ -266,4 +266,4 @@ NodeType affine_node() {
       .run(&affine_run);
 }
 
-}  // namespace mf::nodes::reg
+}  // namespace mf::nodes::registration

@@ -8,7 +8,7 @@
 #include "nodes/types/scalars.h"
 #include "nodes/types/transform.h"
 
-namespace mf::nodes::reg {
+namespace mf::nodes::registration {
 
 struct AffineIn { std::shared_ptr<const Image> fixed, moving, fixed_mask; };
 struct AffineOut {
@@ -31,4 +31,4 @@ struct AffineParams {
 AffineOut affine_run(const AffineIn& in, const AffineParams& p, const Context& ctx);
 NodeType affine_node();
 
-}  // namespace mf::nodes::reg
+}  // namespace mf::nodes::registration

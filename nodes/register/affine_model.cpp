@@ -5,7 +5,7 @@
 
 #include "framework/error.h"
 
-namespace mf::nodes::reg {
+namespace mf::nodes::registration {
 
 AffineKind affine_kind_from_name(const std::string& name) {
   if (name == "rigid") return AffineKind::Rigid;
@@ -90,4 +90,4 @@ std::array<double, 16> homogeneous(const std::array<double, 12>& m) {
   return {m[0], m[1], m[2], m[3], m[4], m[5], m[6], m[7], m[8], m[9], m[10], m[11], 0, 0, 0, 1};
 }
 
-}  // namespace mf::nodes::reg
+}  // namespace mf::nodes::registration

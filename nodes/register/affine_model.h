@@ -4,7 +4,7 @@
 #include <string>
 #include <vector>
 
-namespace mf::nodes::reg {
+namespace mf::nodes::registration {
 
 enum class AffineKind { Rigid, Similarity, Affine };
 AffineKind affine_kind_from_name(const std::string& name);
@@ -31,4 +31,4 @@ struct AffineModel {
 /// The 4x4 homogeneous form of a 3x4 matrix.
 std::array<double, 16> homogeneous(const std::array<double, 12>& m);
 
-}  // namespace mf::nodes::reg
+}  // namespace mf::nodes::registration

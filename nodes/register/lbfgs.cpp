@@ -3,7 +3,7 @@
 #include <cmath>
 #include <deque>
 
-namespace mf::nodes::reg {
+namespace mf::nodes::registration {
 
 namespace {
 
@@ -90,4 +90,4 @@ int lbfgs_minimise(const CostFunction& f, std::vector<double>& x, const LbfgsOpt
   return it;
 }
 
-}  // namespace mf::nodes::reg
+}  // namespace mf::nodes::registration

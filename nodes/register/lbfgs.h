@@ -4,7 +4,7 @@
 #include <functional>
 #include <vector>
 
-namespace mf::nodes::reg {
+namespace mf::nodes::registration {
 
 struct LbfgsOptions {
   int max_iterations = 100;
@@ -22,4 +22,4 @@ using CostFunction = std::function<double(const std::vector<double>& x, std::vec
 int lbfgs_minimise(const CostFunction& f, std::vector<double>& x, const LbfgsOptions& options,
                    const std::function<void()>& before_iteration = {});
 
-}  // namespace mf::nodes::reg
+}  // namespace mf::nodes::registration

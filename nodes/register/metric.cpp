@@ -6,7 +6,7 @@
 #include "framework/error.h"
 #include "nodes/types/bspline.h"
 
-namespace mf::nodes::reg {
+namespace mf::nodes::registration {
 
 Metric metric_from_name(const std::string& name) {
   if (name == "sad") return Metric::Sad;
@@ -135,4 +135,4 @@ double metric_cost(Metric metric, const std::vector<float>& f, const std::vector
   return 0;
 }
 
-}  // namespace mf::nodes::reg
+}  // namespace mf::nodes::registration

@@ -4,7 +4,7 @@
 #include <string>
 #include <vector>
 
-namespace mf::nodes::reg {
+namespace mf::nodes::registration {
 
 enum class Metric { Sad, Ssd, Ncc, Nmi };
 
@@ -26,4 +26,4 @@ struct HistogramRange {
 double metric_cost(Metric metric, const std::vector<float>& f, const std::vector<float>& m,
                    std::vector<double>* dcost_dm, const HistogramRange& range = {});
 
-}  // namespace mf::nodes::reg
+}  // namespace mf::nodes::registration

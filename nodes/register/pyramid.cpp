@@ -6,7 +6,7 @@
 #include "nodes/image/interpolate.h"
 #include "nodes/image/resample.h"
 
-namespace mf::nodes::reg {
+namespace mf::nodes::registration {
 
 std::vector<Image> gaussian_pyramid(const Image& image, int levels) {
   std::vector<Image> out;
@@ -27,4 +27,4 @@ std::vector<Image> gaussian_pyramid(const Image& image, int levels) {
   return out;
 }
 
-}  // namespace mf::nodes::reg
+}  // namespace mf::nodes::registration

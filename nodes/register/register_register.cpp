@@ -5,6 +5,6 @@
 
 namespace mf {
 
-void register_registration_nodes(Registry& r) { r.add(nodes::reg::affine_node()); }
+void register_registration_nodes(Registry& r) { r.add(nodes::registration::affine_node()); }
 
 }  // namespace mf

@@ -24,7 +24,7 @@ std::shared_ptr<Image> phantom(int n, double spacing) {
 }
 
 // The moving image M(y) = F(T^-1(y)), so that M(T(x)) = F(x): registration should find T.
-std::shared_ptr<Image> moved(const Image& fixed, const reg::AffineModel& model, const std::vector<double>& truth) {
+std::shared_ptr<Image> moved(const Image& fixed, const registration::AffineModel& model, const std::vector<double>& truth) {
   const auto m = model.matrix(truth);
   // Invert [A | b] by Eigen-free Cramer's rule through Transform sampling: solve via the model's inverse.
   const double a[9] = {m[0], m[1], m[2], m[4], m[5], m[6], m[8], m[9], m[10]};
@@ -63,16 +63,16 @@ double max_error_mm(const Image& fixed, const Transform& a, const Transform& b) 
 
 TEST_CASE("register.affine recovers a known affine on a phantom within 0.1 voxel") {
   const auto fixed = phantom(64, 2.0);
-  reg::AffineModel model;
+  registration::AffineModel model;
   model.centre = fixed->grid.to_world({31.5, 31.5, 31.5});
   // 3 mm, -2 mm, 4 mm shift, a few percent of scale and shear.
   const std::vector<double> truth{3, -2, 4, 0.04, 0.02, -0.01, -0.03, 0.05, 0.0, 0.01, -0.02, 0.03};
   const auto moving = moved(*fixed, model, truth);
-  const auto expected = Transform::affine(reg::homogeneous(model.matrix(truth)));
+  const auto expected = Transform::affine(registration::homogeneous(model.matrix(truth)));
   for (const char* metric : {"ssd", "nmi"}) {
-    reg::AffineParams p;
+    registration::AffineParams p;
     p.metric = metric;
-    const auto out = reg::affine_run({fixed, moving, nullptr}, p, null_context());
+    const auto out = registration::affine_run({fixed, moving, nullptr}, p, null_context());
     INFO(metric << ": metric " << out.stats->get("metric_initial").value() << " -> " << out.stats->get("metric_final").value());
     CHECK(max_error_mm(*fixed, *out.transform, *expected) < 0.1 * 2.0);
     CHECK(out.stats->get("metric_final").value() < out.stats->get("metric_initial").value());
@@ -81,28 +81,28 @@ TEST_CASE("register.affine recovers a known affine on a phantom within 0.1 voxel
 
 TEST_CASE("register.affine with a rigid model recovers a rotation and shift") {
   const auto fixed = phantom(48, 2.5);
-  reg::AffineModel model;
-  model.kind = reg::AffineKind::Rigid;
+  registration::AffineModel model;
+  model.kind = registration::AffineKind::Rigid;
   model.centre = fixed->grid.to_world({20, 25, 23});
   const std::vector<double> truth{-4, 2.5, 1, 0.08, -0.05, 0.06};  // about 6 degrees
   const auto moving = moved(*fixed, model, truth);
-  reg::AffineParams p;
+  registration::AffineParams p;
   p.transform = "rigid";
   p.metric = "sad";
-  const auto out = reg::affine_run({fixed, moving, nullptr}, p, null_context());
-  CHECK(max_error_mm(*fixed, *out.transform, *Transform::affine(reg::homogeneous(model.matrix(truth)))) < 0.1 * 2.5);
+  const auto out = registration::affine_run({fixed, moving, nullptr}, p, null_context());
+  CHECK(max_error_mm(*fixed, *out.transform, *Transform::affine(registration::homogeneous(model.matrix(truth)))) < 0.1 * 2.5);
 }
 
 TEST_CASE("register.affine refuses a moving image without contrast, an empty mask and images that do not overlap") {
   const auto fixed = phantom(24, 4.0);
   auto flat = std::make_shared<Image>(fixed->grid);
-  CHECK_THROWS_WITH(reg::affine_run({fixed, flat, nullptr}, {}, null_context()),
+  CHECK_THROWS_WITH(registration::affine_run({fixed, flat, nullptr}, {}, null_context()),
                     "the moving image has no contrast (every voxel is 0.000000)");
-  CHECK_THROWS_WITH(reg::affine_run({fixed, fixed, flat}, {}, null_context()), "the fixed mask is empty");
+  CHECK_THROWS_WITH(registration::affine_run({fixed, fixed, flat}, {}, null_context()), "the fixed mask is empty");
   auto far = std::make_shared<Image>(*fixed);
   far->grid.origin = {1000, 0, 0};
-  reg::AffineParams p;
+  registration::AffineParams p;
   p.init = "none";
-  CHECK_THROWS_WITH(reg::affine_run({fixed, far, nullptr}, p, null_context()),
+  CHECK_THROWS_WITH(registration::affine_run({fixed, far, nullptr}, p, null_context()),
                     Catch::StartsWith("the images do not overlap after initialisation: 0% of the fixed samples"));
 }

@@ -5,7 +5,7 @@
 
 #include "nodes/register/metric.h"
 
-using namespace mf::nodes::reg;
+using namespace mf::nodes::registration;
 
 TEST_CASE("sad, ssd and ncc match hand-computed values") {
   const std::vector<float> f{1, 2, 3, 4}, m{2, 2, 5, 3};
