@@ -2,9 +2,13 @@
 
 #include "framework/registry.h"
 #include "nodes/register/affine.h"
+#include "nodes/register/ffd_level.h"
 
 namespace mf {
 
-void register_registration_nodes(Registry& r) { r.add(nodes::registration::affine_node()); }
+void register_registration_nodes(Registry& r) {
+  r.add(nodes::registration::affine_node());
+  r.add(nodes::registration::ffd_level_node());
+}
 
 }  // namespace mf

@@ -39,7 +39,7 @@ TEST_CASE("an unknown node type is reported with the nearest type name", "[graph
 
 TEST_CASE("an unknown node type with no near name points to the node list", "[graph_load]") {
   TempDir dir;
-  auto g = write_yaml(dir, "g.yaml", std::string(kHead) + "  s: {type: register.ffd_level}\n");
+  auto g = write_yaml(dir, "g.yaml", std::string(kHead) + "  s: {type: vendor.proprietary_segmenter}\n");
   CHECK(only_error(g).help == "run `morphflow nodes` to list the node types");
 }
 

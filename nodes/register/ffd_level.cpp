@@ -1,0 +1,215 @@
+#include "nodes/register/ffd_level.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "nodes/image/gaussian.h"
+#include "nodes/image/interpolate.h"
+#include "nodes/register/data_cost.h"
+#include "nodes/register/labels.h"
+#include "nodes/register/metric.h"
+#include "nodes/register/mrf.h"
+#include "nodes/register/tree_dp.h"
+#include "nodes/register/trws.h"
+#include "nodes/register/working_field.h"
+
+namespace mf::nodes::registration {
+
+namespace {
+
+// The images the data cost reads: fixed, mask and moving at the working spacing (anti-aliased), on a grid
+// over the fixed image's whole extent.
+struct WorkingImages {
+  Image fixed, moving;
+  std::unique_ptr<Image> mask;
+};
+
+Image smoothed_resample(const Image& img, const Grid& target_spacing_like, double spacing) {
+  std::array<double, 3> sigma, s;
+  Grid g = img.grid;
+  for (int a = 0; a < 3; ++a) {
+    s[a] = img.grid.dims[a] > 1 ? std::max(spacing, img.grid.spacing[a]) : img.grid.spacing[a];
+    sigma[a] = 0.5 * std::sqrt(std::max(0.0, s[a] * s[a] - img.grid.spacing[a] * img.grid.spacing[a]));
+    if (img.grid.dims[a] > 1) {
+      const double extent = img.grid.spacing[a] * static_cast<double>(img.grid.dims[a] - 1);
+      g.dims[a] = static_cast<std::int64_t>(std::ceil(extent / s[a] - 1e-6)) + 1;
+      g.spacing[a] = s[a];
+    }
+  }
+  (void)target_spacing_like;
+  return warp_image(gaussian_blur(img, sigma), g, Transform(), Interpolation::Linear, 0.0f);
+}
+
+WorkingImages working_images(const FfdLevelIn& in, double spacing) {
+  WorkingImages w;
+  w.fixed = smoothed_resample(*in.fixed, in.fixed->grid, spacing);
+  w.moving = smoothed_resample(*in.moving, in.moving->grid, spacing);
+  if (in.fixed_mask) {
+    w.mask = std::make_unique<Image>(warp_image(*in.fixed_mask, w.fixed.grid, Transform(), Interpolation::Linear, 0.0f));
+    if (std::none_of(w.mask->data.begin(), w.mask->data.end(), [](float v) { return v > 0.5f; }))
+      throw Error("the fixed mask is empty at the working resolution", "connect a mask of the fixed image's foreground (values above 0.5)");
+  }
+  return w;
+}
+
+void check_lattice(const Grid& image, double spacing_mm) {
+  for (int a = 0; a < 3; ++a) {
+    if (image.dims[a] == 1) continue;
+    const double extent = image.spacing[a] * static_cast<double>(image.dims[a] - 1);
+    const auto inside = static_cast<std::int64_t>(std::ceil(extent / spacing_mm - 1e-9)) + 1;
+    if (inside < 4) {
+      std::ostringstream s;
+      s << "spacing_mm " << spacing_mm << " leaves " << inside << " control points along axis " << a << " of the fixed image ("
+        << extent << " mm)";
+      throw Error(s.str(), "use at most " + std::to_string(static_cast<int>(extent / 3)) + " mm, so at least 4 control points span every axis");
+    }
+  }
+}
+
+// The incoming transform must not fold: the level composes onto it and could not undo a fold.
+void check_incoming(const Transform& t, const Grid& lattice) {
+  const TransformSampler s(t);
+  std::array<double, 9> j;
+  for (std::int64_t k = 0; k < lattice.dims[2]; ++k)
+    for (std::int64_t jj = 0; jj < lattice.dims[1]; ++jj)
+      for (std::int64_t i = 0; i < lattice.dims[0]; ++i) {
+        const auto x = lattice.to_world({double(i), double(jj), double(k)});
+        s.apply_with_jacobian(x, j);
+        const double det = j[0] * (j[4] * j[8] - j[5] * j[7]) - j[1] * (j[3] * j[8] - j[5] * j[6]) + j[2] * (j[3] * j[7] - j[4] * j[6]);
+        if (det <= 0) {
+          std::ostringstream msg;
+          msg << "the incoming transform folds (det J = " << det << " at " << x[0] << ", " << x[1] << ", " << x[2] << " mm)";
+          throw Error(msg.str(), "fix the level before this one: lower its max_displacement below 0.4 or raise its lambda");
+        }
+      }
+}
+
+// u_p: each control point's displacement by the non-rigid part of the chain (every element before the
+// trailing affines), which the smoothness term regularises.
+std::vector<std::array<float, 3>> nonrigid_offsets(const Transform& t, const Grid& lattice) {
+  Transform nonrigid = t;
+  while (!nonrigid.elements.empty() && nonrigid.elements.back().kind == TransformElement::Kind::Affine) nonrigid.elements.pop_back();
+  const TransformSampler s(nonrigid);
+  std::vector<std::array<float, 3>> u(static_cast<std::size_t>(lattice.voxel_count()));
+  for (std::int64_t v = 0; v < lattice.voxel_count(); ++v) {
+    const auto x = lattice.to_world({double(v % lattice.dims[0]), double((v / lattice.dims[0]) % lattice.dims[1]),
+                                     double(v / (lattice.dims[0] * lattice.dims[1]))});
+    const auto y = s.apply(x);
+    u[v] = {static_cast<float>(y[0] - x[0]), static_cast<float>(y[1] - x[1]), static_cast<float>(y[2] - x[2])};
+  }
+  return u;
+}
+
+double masked_metric(const Image& fixed, const Image& warped, const Image* mask, Metric metric) {
+  std::vector<float> f, m;
+  for (std::size_t v = 0; v < fixed.data.size(); ++v)
+    if (!mask || mask->data[v] > 0.5f) f.push_back(fixed.data[v]), m.push_back(warped.data[v]);
+  const auto [flo, fhi] = std::minmax_element(f.begin(), f.end());
+  const auto [mlo, mhi] = std::minmax_element(m.begin(), m.end());
+  return metric_cost(metric, f, m, nullptr, {64, *flo, *fhi + 1e-6, *mlo, *mhi + 1e-6});
+}
+
+}  // namespace
+
+FfdLevelOut ffd_level_run(const FfdLevelIn& in, const FfdLevelParams& p, const Context& ctx) {
+  const auto [mmn, mmx] = std::minmax_element(in.moving->data.begin(), in.moving->data.end());
+  if (!(*mmx > *mmn)) throw Error("the moving image has no contrast (every voxel is " + std::to_string(*mmn) + ")",
+                                  "check that the right file is connected to `moving`");
+  check_lattice(in.fixed->grid, p.spacing_mm);
+  const Metric metric = metric_from_name(p.metric);
+  const Grid lattice = covering_lattice(in.fixed->grid, p.spacing_mm);
+  std::shared_ptr<const Transform> total = in.init ? in.init : std::make_shared<Transform>();
+  check_incoming(*total, lattice);
+
+  const double fixed_min_spacing = *std::min_element(in.fixed->grid.spacing.begin(), in.fixed->grid.spacing.end());
+  const double working = p.working_spacing_mm > 0 ? p.working_spacing_mm : std::max(fixed_min_spacing, p.spacing_mm / 5);
+  const WorkingImages w = working_images(in, working);
+  Field u = *total->to_field(w.fixed.grid);
+  Image warped_w = warp_by_field(w.moving, u, 0.0f);
+  const double metric_before = masked_metric(w.fixed, warped_w, w.mask.get(), metric);
+
+  MrfGraph graph = grid_graph(static_cast<int>(lattice.dims[0]), static_cast<int>(lattice.dims[1]), static_cast<int>(lattice.dims[2]));
+  std::vector<float> edge_weight(graph.edges.size());
+  for (std::size_t e = 0; e < graph.edges.size(); ++e) {
+    const double s = lattice.spacing[graph.edge_kind[e]];
+    edge_weight[e] = static_cast<float>(p.lambda / (s * s));
+  }
+  std::vector<int> tree;
+  if (p.solver == "tree") {
+    std::vector<float> neg(edge_weight.size());
+    for (std::size_t e = 0; e < neg.size(); ++e) neg[e] = -edge_weight[e];
+    tree = spanning_tree(graph, neg);
+  }
+
+  auto stats = std::make_shared<Scalars>();
+  std::array<double, 3> range;
+  for (int a = 0; a < 3; ++a) range[a] = p.max_displacement * lattice.spacing[a];
+  for (int c = 0; c < p.cycles; ++c) {
+    ctx.check_cancelled();
+    const auto labels = axis_labels(lattice, p.labels, range);
+    Mrf mrf;
+    mrf.graph = graph;
+    mrf.num_labels = static_cast<int>(labels.size());
+    mrf.unary = data_cost(w.fixed, warped_w, w.mask.get(), lattice, labels, metric);
+    DisplacementPairwise pair;
+    pair.labels = labels;
+    pair.node_offset = nonrigid_offsets(*total, lattice);
+    pair.edge_weight = edge_weight;
+    mrf.pairwise = std::move(pair);
+    MrfSolution sol;
+    if (p.solver == "tree") {
+      sol = solve_tree(mrf, tree);
+    } else {
+      TrwsOptions o;
+      o.max_iterations = p.solver_iterations;
+      sol = solve_trws(mrf, o);
+    }
+    auto e = std::make_shared<BSplineField>(lattice);
+    for (std::int64_t q = 0; q < lattice.voxel_count(); ++q)
+      for (int a = 0; a < 3; ++a) e->coefficients[3 * q + a] = labels[sol.labels[q]][a];
+    total = total->prepend(TransformElement::ffd(e));
+    compose_elementary(u, *e, *total);
+    warped_w = warp_by_field(w.moving, u, 0.0f);
+    const std::string k = "cycle" + std::to_string(c) + "_";
+    stats->set(k + "energy", sol.energy).set(k + "lower_bound", sol.lower_bound)
+        .set(k + "metric", masked_metric(w.fixed, warped_w, w.mask.get(), metric));
+    for (int a = 0; a < 3; ++a) range[a] *= p.label_factor;
+    ctx.progress(static_cast<double>(c + 1) / p.cycles);
+  }
+  const auto folds = field_folds(u);
+  const auto dense = Transform().prepend(TransformElement::displacement(std::make_shared<Field>(u)));
+  auto warped = std::make_shared<Image>(warp_image(*in.moving, in.fixed->grid, *dense, Interpolation::Linear, 0.0f));
+  stats->set("metric_before", metric_before).set("metric_after", masked_metric(w.fixed, warped_w, w.mask.get(), metric))
+      .set("min_jacobian", folds.min_det).set("fold_fraction", static_cast<double>(folds.folded) / static_cast<double>(u.grid.voxel_count()))
+      .set("control_points", static_cast<double>(lattice.voxel_count())).set("working_spacing_mm", working, "mm");
+  return {total, warped, stats};
+}
+
+NodeType ffd_level_node() {
+  return NodeSpec<FfdLevelIn, FfdLevelOut, FfdLevelParams>("register.ffd_level", 1)
+      .doc("One cubic B-spline control-grid level: each cycle labels every control point with one of 6n+1 axis "
+           "displacements (an MRF solved by TRW-S) and composes the resulting elementary FFD onto the transform.")
+      .input("fixed", &FfdLevelIn::fixed, "the atlas image")
+      .input("moving", &FfdLevelIn::moving, "the patient image")
+      .optional_input("init", &FfdLevelIn::init, "incoming fixed -> moving transform (affine, earlier levels)")
+      .optional_input("fixed_mask", &FfdLevelIn::fixed_mask, "data costs only where this is above 0.5")
+      .output("transform", &FfdLevelOut::transform, "init with this level's elementary FFDs prepended")
+      .output("warped", &FfdLevelOut::warped, "moving on the fixed grid (through the working-resolution field)")
+      .output("stats", &FfdLevelOut::stats, "per cycle energy, lower bound, metric; metric before/after, min Jacobian, folds")
+      .param("spacing_mm", &FfdLevelParams::spacing_mm, "mm", in_range(0.5, 1000.0), "control-point spacing")
+      .param("labels", &FfdLevelParams::labels, "", in_range(1, 20), "n: displacement steps per axis direction (6n+1 labels)")
+      .param("cycles", &FfdLevelParams::cycles, "", in_range(1, 50), "elementary FFDs composed in this level")
+      .param("label_factor", &FfdLevelParams::label_factor, "", in_range(0.05, 1.0), "label range multiplier per cycle")
+      .param("max_displacement", &FfdLevelParams::max_displacement, "", in_range(0.01, 0.403),
+             "first cycle's label range as a fraction of the spacing (below 1/2.48: each FFD is diffeomorphic)")
+      .param("lambda", &FfdLevelParams::lambda, "", at_least(0.0), "smoothness weight on |u_p - u_q|^2 / spacing^2")
+      .choice("metric", &FfdLevelParams::metric, {"sad", "ssd", "ncc", "nmi"}, "data cost per control-point cell")
+      .choice("solver", &FfdLevelParams::solver, {"trws", "tree"}, "TRW-S on the grid, or exact DP on its spanning tree")
+      .param("working_spacing_mm", &FfdLevelParams::working_spacing_mm, "mm", in_range(0.0, 100.0),
+             "voxel size of the data cost; 0 = max(fixed spacing, spacing_mm / 5)")
+      .param("solver_iterations", &FfdLevelParams::solver_iterations, "", in_range(1, 1000), "TRW-S iterations at most")
+      .run(&ffd_level_run);
+}
+
+}  // namespace mf::nodes::registration

@@ -1,0 +1,26 @@
+// The dense displacement of the current transform at the working resolution of an FFD level, updated by
+// composing each elementary FFD instead of re-evaluating the whole chain (issue: "keep a dense field only
+// at the working resolution"; the exact chain is sampled where exactness matters).
+#pragma once
+#include "nodes/types/bspline.h"
+#include "nodes/types/image.h"
+#include "nodes/types/transform.h"
+
+namespace mf::nodes::registration {
+
+/// u <- the displacement of T o E, where u is T's displacement on its grid and E(x) = x + e(x):
+/// u'(x) = e(x) + u(x + e(x)), u trilinear; where x + e(x) leaves the grid, `exact` (= T o E) is sampled.
+void compose_elementary(Field& u, const BSplineField& e, const Transform& exact);
+
+/// moving(x + u(x)) at every voxel of u's grid (linear; `outside` beyond the moving image).
+Image warp_by_field(const Image& moving, const Field& u, float outside);
+
+/// The smallest det(I + du/dx) over the grid's interior, by central differences, and how many voxels
+/// have det <= 0.
+struct FieldFolds {
+  double min_det = 1;
+  std::int64_t folded = 0;
+};
+FieldFolds field_folds(const Field& u);
+
+}  // namespace mf::nodes::registration

@@ -1,0 +1,106 @@
+#include <catch2/catch.hpp>
+
+#include <cmath>
+
+#include "framework/error.h"
+#include "nodes/image/phantom.h"
+#include "nodes/register/ffd_level.h"
+#include "nodes/transform/jacobian.h"
+
+using namespace mf;
+using namespace mf::nodes;
+
+namespace {
+
+struct Pair {
+  std::shared_ptr<const Image> fixed, moving;
+  std::shared_ptr<const Field> truth;  // fixed(x) = moving(x + truth(x))
+};
+
+Pair known_field_pair() {
+  image::PhantomParams p;
+  p.dims = {40, 40, 40};
+  p.spacing_mm = 3;
+  p.deform_mm = 6;
+  const auto deformed = image::phantom_run({}, p, null_context());
+  p.deform_mm = 0;
+  return {deformed.image, image::phantom_run({}, p, null_context()).image, deformed.displacement};
+}
+
+// Mean |T(x) - x - u(x)| over the object (fixed above 0.05).
+double mean_field_error(const Pair& pair, const Transform& t) {
+  const auto f = t.to_field(pair.fixed->grid);
+  double sum = 0;
+  std::int64_t n = 0;
+  for (std::int64_t v = 0; v < pair.fixed->grid.voxel_count(); ++v) {
+    if (pair.fixed->data[v] <= 0.05f) continue;
+    double e = 0;
+    for (int a = 0; a < 3; ++a) e += std::pow(f->data[3 * v + a] - pair.truth->data[3 * v + a], 2);
+    sum += std::sqrt(e);
+    ++n;
+  }
+  return sum / static_cast<double>(n);
+}
+
+}  // namespace
+
+TEST_CASE("register.ffd_level reduces the metric and the field error on a known-field phantom, without folding") {
+  const Pair pair = known_field_pair();
+  registration::FfdLevelParams p;
+  p.spacing_mm = 24;
+  const auto identity = std::make_shared<Transform>();
+  const auto out = registration::ffd_level_run({pair.fixed, pair.moving, identity, nullptr}, p, null_context());
+  const double before = mean_field_error(pair, *identity), after = mean_field_error(pair, *out.transform);
+  INFO("field error " << before << " -> " << after << " mm");
+  CHECK(after < 0.75 * before);
+  CHECK(out.stats->get("metric_after").value() < 0.7 * out.stats->get("metric_before").value());
+  REQUIRE(out.transform->elements.size() == 5);  // one elementary FFD per cycle
+  for (int c = 0; c < 5; ++c) {
+    const std::string k = "cycle" + std::to_string(c) + "_";
+    CHECK(out.stats->get(k + "lower_bound").value() <= out.stats->get(k + "energy").value() + 1e-6);
+  }
+  // The exact Jacobian of the whole composition is positive everywhere.
+  const auto jac = transform::jacobian_run({out.transform, pair.fixed, nullptr}, {}, null_context());
+  CHECK(jac.stats->get("min_det").value() > 0);
+  CHECK(out.stats->get("fold_fraction").value() == 0);
+  // A second, finer level continues from the first and improves further.
+  p.spacing_mm = 12;
+  const auto finer = registration::ffd_level_run({pair.fixed, pair.moving, out.transform, nullptr}, p, null_context());
+  CHECK(mean_field_error(pair, *finer.transform) < after);
+  CHECK(finer.transform->elements.size() == 10);
+}
+
+TEST_CASE("register.ffd_level with the tree solver also registers, at an energy no lower than TRW-S's") {
+  const Pair pair = known_field_pair();
+  registration::FfdLevelParams p;
+  p.spacing_mm = 24;
+  p.cycles = 1;
+  const auto identity = std::make_shared<Transform>();
+  const auto trws = registration::ffd_level_run({pair.fixed, pair.moving, identity, nullptr}, p, null_context());
+  p.solver = "tree";
+  const auto tree = registration::ffd_level_run({pair.fixed, pair.moving, identity, nullptr}, p, null_context());
+  CHECK(tree.stats->get("cycle0_energy").value() >= trws.stats->get("cycle0_lower_bound").value() - 1e-6);
+  CHECK(tree.stats->get("metric_after").value() < tree.stats->get("metric_before").value());
+}
+
+TEST_CASE("register.ffd_level refuses a spacing too coarse for the image, a folding start and a flat moving image") {
+  const Pair pair = known_field_pair();
+  registration::FfdLevelParams p;
+  p.spacing_mm = 60;
+  try {
+    registration::ffd_level_run({pair.fixed, pair.moving, nullptr, nullptr}, p, null_context());
+    FAIL("no error");
+  } catch (const Error& e) {
+    CHECK(std::string(e.what()) == "spacing_mm 60 leaves 3 control points along axis 0 of the fixed image (117 mm)");
+    CHECK(e.help() == "use at most 39 mm, so at least 4 control points span every axis");
+  }
+  p.spacing_mm = 24;
+  const auto mirror = Transform::affine({-1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1});
+  CHECK_THROWS_WITH(registration::ffd_level_run({pair.fixed, pair.moving, mirror, nullptr}, p, null_context()),
+                    Catch::StartsWith("the incoming transform folds (det J = -1 at "));
+  auto flat = std::make_shared<Image>(pair.moving->grid);
+  CHECK_THROWS_WITH(registration::ffd_level_run({pair.fixed, flat, nullptr, nullptr}, p, null_context()),
+                    "the moving image has no contrast (every voxel is 0.000000)");
+  CHECK_THROWS_WITH(registration::ffd_level_run({pair.fixed, pair.moving, nullptr, flat}, p, null_context()),
+                    "the fixed mask is empty at the working resolution");
+}
