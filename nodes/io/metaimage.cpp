@@ -1,13 +1,17 @@
 #include "nodes/io/metaimage.h"
 
 #include <vtkmetaio/metaImage.h>
+#include <zlib.h>
 
+#include <algorithm>
+#include <bit>
 #include <cmath>
-#include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <sstream>
 
 #include "framework/error.h"
+#include "nodes/io/metaimage_header.h"
 
 namespace mf::nodes::io {
 
@@ -37,71 +41,139 @@ std::string orientation_letters(const Grid& grid) {
   return out;
 }
 
-// What MetaIO does not expose: where a .mha's data begins (after the ElementDataFile line) and the
-// CompressedDataSize it wrote.
-struct HeaderScan {
-  std::uintmax_t data_offset = 0;
-  std::uintmax_t compressed_size = 0;  // 0 if not given
-};
-
-HeaderScan scan_header(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::string line;
-  HeaderScan scan;
-  while (std::getline(in, line)) {
-    scan.data_offset += line.size() + 1;
-    if (line.rfind("CompressedDataSize", 0) == 0) {
-      auto eq = line.find('=');
-      if (eq != std::string::npos) scan.compressed_size = std::strtoull(line.c_str() + eq + 1, nullptr, 10);
-    }
-    if (line.rfind("ElementDataFile", 0) == 0) break;
-  }
-  return scan;
+Error truncated(const std::filesystem::path& file, std::uint64_t have, std::uint64_t expected) {
+  return Error("'" + file.string() + "' is truncated: " + std::to_string(have) + " bytes of voxel data, expected " +
+                   std::to_string(expected),
+               "the file is incomplete; copy or export it again");
 }
 
-void check_header(const vtkmetaio::MetaImage& img, const std::filesystem::path& path) {
-  const std::string name = path.string();
-  const int ndims = img.NDims();
-  if (ndims < 2 || ndims > 4)
-    throw Error("'" + name + "' has an unsupported dimension (NDims = " + std::to_string(ndims) + ")",
-                "morphflow reads 2D and 3D MetaImages");
-  for (int i = 0; i < ndims; ++i)
-    if (img.DimSize(i) < 1)
-      throw Error("'" + name + "' has a corrupt header (DimSize " + std::to_string(i) + " = " +
-                      std::to_string(img.DimSize(i)) + ")",
-                  "fix the DimSize line of the header");
-  if (ndims == 4 && img.DimSize(3) > 1)
-    throw Error("'" + name + "' is 4D (" + std::to_string(img.DimSize(3)) + " time points) but a 3D volume is required",
-                "extract one volume first");
-  if (img.ElementType() < vtkmetaio::MET_CHAR || img.ElementType() > vtkmetaio::MET_DOUBLE)
-    throw Error("'" + name + "' has an unsupported ElementType", "use an integer or floating-point MET_ type");
-  if (img.ElementNumberOfChannels() < 1)
-    throw Error("'" + name + "' has a corrupt header (ElementNumberOfChannels < 1)", "fix the header");
-  const std::string data_file = img.ElementDataFileName();
-  if (data_file == "LIST" || data_file.find('%') != std::string::npos) return;  // MetaIO checks these
-  std::uintmax_t expected = static_cast<std::uintmax_t>(img.ElementNumberOfChannels()) *
-                            vtkmetaio::MET_ValueTypeSize[img.ElementType()];
-  for (int i = 0; i < ndims; ++i) expected *= static_cast<std::uintmax_t>(img.DimSize(i));
-  std::error_code ec;
-  std::filesystem::path data_path = path;
-  const HeaderScan scan = scan_header(path);
-  std::uintmax_t start = 0;  // where the voxel data begins in data_path
-  if (data_file == "LOCAL") {
-    start = scan.data_offset;
-  } else {
-    data_path = std::filesystem::path(data_file).is_absolute() ? std::filesystem::path(data_file) : path.parent_path() / data_file;
-    if (!std::filesystem::is_regular_file(data_path, ec))
-      throw Error("cannot open '" + data_path.string() + "', the data file named by '" + name + "': no such file",
-                  "keep the .raw file beside its .mhd header, or fix its ElementDataFile line");
-    start = static_cast<std::uintmax_t>(std::max(0, img.HeaderSize()));
+// Checks the data's length against the header's before anything of that size is allocated.
+void check_data_size(const MetaImageHeader& h, const MetaImageData& d) {
+  if (!h.binary) return;  // text: only parsing can tell
+  if (!h.compressed) {
+    if (d.size < h.data_bytes()) throw truncated(d.file, d.size, h.data_bytes());
+    return;
   }
-  const auto size = std::filesystem::file_size(data_path, ec);
-  // MetaIO reports short data but still succeeds, so the sizes are checked here.
-  const std::uintmax_t stored = img.CompressedData() ? scan.compressed_size : expected;
-  if (!ec && size < start + stored)
-    throw Error("'" + data_path.string() + "' is truncated: " + std::to_string(size - std::min(size, start)) +
-                    " bytes of voxel data, expected " + std::to_string(stored),
+  const std::uint64_t stored = h.compressed_size ? h.compressed_size : d.size;
+  if (stored > d.size) throw truncated(d.file, d.size, stored);
+  if (h.data_bytes() / kMaxDeflateRatio > stored)
+    throw Error("'" + d.file.string() + "' is truncated or its header is corrupt: " + std::to_string(stored) +
+                    " bytes of compressed data cannot hold the " + std::to_string(h.data_bytes()) +
+                    " bytes of voxel data its header implies",
+                "the file is incomplete or damaged; copy or export it again");
+}
+
+void read_raw(const MetaImageData& d, std::vector<char>& out) {
+  std::ifstream in(d.file, std::ios::binary);
+  in.seekg(static_cast<std::streamoff>(d.start));
+  in.read(out.data(), static_cast<std::streamsize>(out.size()));
+  if (static_cast<std::size_t>(in.gcount()) != out.size()) throw truncated(d.file, static_cast<std::uint64_t>(in.gcount()), out.size());
+}
+
+// Inflates the zlib stream at d.start into `out`, up to the stream's end (so that its checksum is
+// checked) but never past one byte more than `out` holds: a stream longer than the header implies is
+// not inflated further.
+void read_compressed(const MetaImageHeader& h, const MetaImageData& d, std::vector<char>& out) {
+  const std::string file = d.file.string();
+  const std::uint64_t stored = h.compressed_size ? h.compressed_size : d.size;  // check_data_size: <= d.size
+  std::ifstream in(d.file, std::ios::binary);
+  in.seekg(static_cast<std::streamoff>(d.start));
+  z_stream z{};
+  if (inflateInit2(&z, 15 + 32) != Z_OK) throw out_of_memory(d.file);  // 15 + 32: zlib or gzip framing
+  struct End {
+    z_stream& z;
+    ~End() { inflateEnd(&z); }
+  } end{z};
+  std::vector<char> chunk(std::size_t{1} << 20);
+  std::uint64_t left = stored, produced = 0;
+  char spill;  // where output beyond the header's size goes; one byte of it ends the read
+  for (int ret = Z_OK; ret != Z_STREAM_END;) {
+    if (z.avail_in == 0) {
+      in.read(chunk.data(), static_cast<std::streamsize>(std::min<std::uint64_t>(chunk.size(), left)));
+      const auto got = static_cast<std::uint64_t>(in.gcount());
+      if (got == 0) break;
+      left -= got;
+      z.next_in = reinterpret_cast<Bytef*>(chunk.data());
+      z.avail_in = static_cast<uInt>(got);
+    }
+    const bool full = produced == out.size();
+    const auto room = full ? 1u : static_cast<uInt>(std::min<std::uint64_t>(out.size() - produced, 1u << 30));
+    z.next_out = reinterpret_cast<Bytef*>(full ? &spill : out.data() + produced);
+    z.avail_out = room;
+    ret = inflate(&z, Z_NO_FLUSH);
+    if (ret == Z_NEED_DICT || ret == Z_DATA_ERROR || ret == Z_MEM_ERROR || ret == Z_STREAM_ERROR)
+      throw Error("cannot read the voxel data of '" + file + "': the compressed data is corrupt (zlib: " +
+                      (z.msg ? z.msg : "error " + std::to_string(ret)) + ")",
+                  "the file is damaged; copy or export it again");
+    if (full && z.avail_out == 0) break;
+    if (!full) produced += room - z.avail_out;
+  }
+  if (produced < out.size())
+    throw Error("'" + file + "' is truncated: its compressed data holds " + std::to_string(produced) +
+                    " bytes of voxel data, expected " + std::to_string(out.size()),
                 "the file is incomplete; copy or export it again");
+}
+
+void read_text_values(const MetaImageData& d, std::vector<float>& out) {
+  std::ifstream in(d.file, std::ios::binary);
+  in.seekg(static_cast<std::streamoff>(d.start));
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    double v;
+    if (!(in >> v))
+      throw Error("'" + d.file.string() + "' holds " + std::to_string(i) + " text values of voxel data, expected " +
+                      std::to_string(out.size()),
+                  "the file is truncated or its data is not numbers; export it again");
+    out[i] = static_cast<float>(v);
+  }
+}
+
+template <class T>
+void convert(const char* in, bool swap, std::vector<float>& out) {
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    unsigned char raw[sizeof(T)];
+    std::memcpy(raw, in + i * sizeof(T), sizeof(T));
+    if (swap) std::reverse(raw, raw + sizeof(T));
+    T v;
+    std::memcpy(&v, raw, sizeof(T));
+    out[i] = static_cast<float>(v);
+  }
+}
+
+void convert_values(MetaElement e, const std::vector<char>& bytes, bool swap, std::vector<float>& out) {
+  const char* in = bytes.data();
+  switch (e) {
+    case MetaElement::Int8: return convert<std::int8_t>(in, swap, out);
+    case MetaElement::UInt8: return convert<std::uint8_t>(in, swap, out);
+    case MetaElement::Int16: return convert<std::int16_t>(in, swap, out);
+    case MetaElement::UInt16: return convert<std::uint16_t>(in, swap, out);
+    case MetaElement::Int32: return convert<std::int32_t>(in, swap, out);
+    case MetaElement::UInt32: return convert<std::uint32_t>(in, swap, out);
+    case MetaElement::Int64: return convert<std::int64_t>(in, swap, out);
+    case MetaElement::UInt64: return convert<std::uint64_t>(in, swap, out);
+    case MetaElement::Float32: return convert<float>(in, swap, out);
+    case MetaElement::Float64: return convert<double>(in, swap, out);
+  }
+}
+
+Volume read_located(const std::filesystem::path& path, const MetaImageHeader& h, const MetaImageData& d) {
+  Volume v;
+  v.components = static_cast<int>(h.channels);
+  double affine[3][4] = {};
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) affine[r][c] = kFlip[r] * h.direction[3 * c + r] * h.spacing[c];
+    affine[r][3] = kFlip[r] * h.offset[r];
+  }
+  v.grid = grid_from_affine(h.dims, affine, path.string());
+  v.data.resize(h.value_count());
+  if (!h.binary) {
+    read_text_values(d, v.data);
+    return v;
+  }
+  std::vector<char> bytes(h.data_bytes());
+  if (h.compressed) read_compressed(h, d, bytes);
+  else read_raw(d, bytes);
+  convert_values(h.element, bytes, h.msb != (std::endian::native == std::endian::big), v.data);
+  return v;
 }
 
 }  // namespace
@@ -112,40 +184,17 @@ std::filesystem::path raw_path_for(const std::filesystem::path& mhd_path) {
   return raw;
 }
 
-Volume read_metaimage(const std::filesystem::path& path) {
-  require_file(path);
-  const std::string name = path.string();
-  vtkmetaio::MetaImage img;
-  if (!img.Read(name.c_str(), false))
-    throw Error("cannot read the MetaImage header of '" + name + "'",
-                "the file is not a MetaImage or its header is corrupt (it needs NDims, DimSize, ElementType, "
-                "ElementDataFile)");
-  check_header(img, path);
-  if (!img.Read(name.c_str(), true))
-    throw Error("cannot read the voxel data of '" + name + "'", "the data is truncated or corrupt; export it again");
-
-  const int ndims = img.NDims();
-  Volume v;
-  v.components = img.ElementNumberOfChannels();
-  std::array<std::int64_t, 3> dims{img.DimSize(0), img.DimSize(1), ndims >= 3 ? img.DimSize(2) : 1};
-  const int nd = std::min(ndims, 3);
-  double affine[3][4] = {};
-  const double* tm = img.TransformMatrix();
-  for (int c = 0; c < 3; ++c) {
-    const double spacing = c < nd ? img.ElementSpacing(c) : 1.0;
-    for (int r = 0; r < 3; ++r) {
-      // TransformMatrix lists axis c's direction (LPS) at [c * ndims + r].
-      double lps = (c < nd && r < nd) ? tm[c * ndims + r] : (r == c ? 1.0 : 0.0);
-      affine[r][c] = kFlip[r] * lps * spacing;
-    }
+Volume read_metaimage(const std::filesystem::path& path, bool allow_outside_data) {
+  const MetaImageHeader header = read_metaimage_header(path);
+  const MetaImageData data = locate_metaimage_data(header, path, allow_outside_data);
+  check_data_size(header, data);
+  try {
+    return read_located(path, header, data);
+  } catch (const std::bad_alloc&) {
+    throw out_of_memory(path);
+  } catch (const std::length_error&) {
+    throw out_of_memory(path);
   }
-  for (int r = 0; r < 3; ++r) affine[r][3] = r < nd ? kFlip[r] * img.Position(r) : 0.0;
-  v.grid = grid_from_affine(dims, affine, name);
-
-  const auto n = static_cast<std::size_t>(v.grid.voxel_count()) * v.components;
-  v.data.resize(n);
-  for (std::size_t i = 0; i < n; ++i) v.data[i] = static_cast<float>(img.ElementData(static_cast<std::streamoff>(i)));
-  return v;
 }
 
 void write_metaimage(const Volume& volume, const std::filesystem::path& path, const std::filesystem::path& raw_path,

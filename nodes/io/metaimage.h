@@ -1,4 +1,5 @@
-// MetaImage volumes (.mha, .mhd + .raw) through VTK's MetaIO; files are LPS, memory is RAS.
+// MetaImage volumes (.mha, .mhd + .raw): read by our own checked parser, written through VTK's MetaIO;
+// files are LPS, memory is RAS.
 #pragma once
 #include <filesystem>
 
@@ -8,9 +9,13 @@ namespace mf::nodes::io {
 
 /// Reads a 2D or 3D MetaImage of any element type into float32, file voxel order. The ITK geometry
 /// (LPS: Offset, ElementSpacing, TransformMatrix listing each axis's direction in turn) becomes RAS
-/// by negating x and y. Components are returned as stored. Throws mf::Error for a missing header or
-/// data file, an unreadable header, truncated data, or a 4th dimension longer than 1.
-Volume read_metaimage(const std::filesystem::path& path);
+/// by negating x and y. Components are returned as stored. The header is checked before anything is
+/// allocated (read_metaimage_header); a data file must lie in the header's folder unless
+/// `allow_outside_data` (locate_metaimage_data). MetaIO is not used for reading: it loops for ever on
+/// some headers and prints its complaints to std::cerr. Throws mf::Error for a missing header or data
+/// file, a corrupt or unsupported header, truncated data, or a 4th dimension longer than 1; never
+/// std::bad_alloc.
+Volume read_metaimage(const std::filesystem::path& path, bool allow_outside_data = false);
 
 /// Writes float32 in ITK's convention. A .mha path gets one zlib-compressed file; a .mhd path gets
 /// the header and an uncompressed `<stem>.raw` beside it, which its ElementDataFile names.

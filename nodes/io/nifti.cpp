@@ -1,6 +1,7 @@
 #include "nodes/io/nifti.h"
 
 #include <vtkDataArray.h>
+#include <vtkErrorCode.h>
 #include <vtkFloatArray.h>
 #include <vtkImageData.h>
 #include <vtkMatrix4x4.h>
@@ -14,6 +15,7 @@
 #include <cstring>
 
 #include "framework/error.h"
+#include "nodes/io/nifti_header.h"
 #include "nodes/io/vtk_messages.h"
 
 namespace mf::nodes::io {
@@ -37,52 +39,26 @@ double units_to_mm(int xyzt_units) {
   }
 }
 
-std::string dims_text(vtkNIFTIImageHeader* hdr) {
-  std::string s = "[";
-  for (int i = 0; i <= 7; ++i) s += (i ? " " : "") + std::to_string(hdr->GetDim(i));
-  return s + "]";
-}
-
-// Checks the header's dimensions; returns the number of components per voxel it declares.
-void check_dimensions(vtkNIFTIImageHeader* hdr, const std::string& name) {
-  const auto ndim = hdr->GetDim(0);
-  if (ndim < 1 || ndim > 7)
-    throw Error("'" + name + "' has a corrupt NIfTI header (dim[0] = " + std::to_string(ndim) + ")",
-                "the file is damaged or not NIfTI-1; export it again");
-  for (int i = 1; i <= ndim; ++i)
-    if (hdr->GetDim(i) < 1)
-      throw Error("'" + name + "' has a corrupt NIfTI header (dim = " + dims_text(hdr) + ")",
-                  "the file is damaged; export it again");
-  if (ndim > 5 || (ndim >= 6 && (hdr->GetDim(6) > 1 || hdr->GetDim(7) > 1)))
-    throw Error("'" + name + "' has an unsupported dimension (dim = " + dims_text(hdr) + ")",
-                "morphflow reads 2D and 3D volumes, optionally with components in dim[5]");
-  if (ndim >= 4 && hdr->GetDim(4) > 1)
-    throw Error("'" + name + "' is 4D (" + std::to_string(hdr->GetDim(4)) + " time points) but a 3D volume is required",
-                "extract one volume first, e.g. fslroi in.nii.gz out.nii.gz 0 1");
-}
-
-}  // namespace
-
-Volume read_nifti(const std::filesystem::path& path) {
-  require_file(path);
+// The header was checked by read_nifti_header, so VTK sees only files whose sizes it can handle.
+Volume read_checked_nifti(const std::filesystem::path& path, const NiftiLayout& layout) {
   const std::string name = path.string();
   VtkMessages messages;
   auto reader = vtkSmartPointer<vtkNIFTIImageReader>::New();
   messages.watch(reader);
-  if (!reader->CanReadFile(name.c_str()))
-    throw Error("'" + name + "' is not a readable NIfTI file: its header is missing or corrupt",
-                "check that the file is a complete .nii or .nii.gz");
   reader->SetFileName(name.c_str());
   reader->UpdateInformation();
   if (messages.failed())
     throw Error("cannot read the NIfTI header of '" + name + "': " + messages.errors(),
                 "the file is damaged or not NIfTI; export it again");
   auto* hdr = reader->GetNIFTIHeader();
-  check_dimensions(hdr, name);
 
   reader->Update();
   vtkImageData* image = reader->GetOutput();
   vtkDataArray* scalars = image ? image->GetPointData()->GetScalars() : nullptr;
+  if (reader->GetErrorCode() == vtkErrorCode::PrematureEndOfFileError)
+    throw Error("'" + name + "' is truncated: its voxel data ends before the " + std::to_string(layout.data_bytes) +
+                    " bytes its header implies",
+                "the file is incomplete; copy or download it again");
   if (messages.failed() || reader->GetErrorCode() != 0 || !scalars)
     throw Error("cannot read the voxel data of '" + name + "'" +
                     (messages.failed() ? ": " + messages.errors() : std::string()),
@@ -133,6 +109,19 @@ Volume read_nifti(const std::filesystem::path& path) {
   }
   v.units_to_mm = units_to_mm(hdr->GetXYZTUnits());
   return v;
+}
+
+}  // namespace
+
+Volume read_nifti(const std::filesystem::path& path) {
+  const NiftiLayout layout = read_nifti_header(path);
+  try {
+    return read_checked_nifti(path, layout);
+  } catch (const std::bad_alloc&) {
+    throw out_of_memory(path);
+  } catch (const std::length_error&) {
+    throw out_of_memory(path);
+  }
 }
 
 void write_nifti(const Volume& volume, const std::filesystem::path& path) {

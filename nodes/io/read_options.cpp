@@ -22,10 +22,11 @@ double length_scale(const ReadOptions& options, const std::filesystem::path& pat
   for (const auto& [key, value] : options) {
     if (key == "units") {
       factor = units_to_mm(value, path);
-    } else if (key != "scale") {
-      std::string near = Registry::nearest(key, {"units", "scale"});
+    } else if (key != "scale" && key != "allow_outside_data") {
+      std::string near = Registry::nearest(key, {"units", "scale", "allow_outside_data"});
       throw Error("unknown read option '" + key + "' for '" + path.string() + "'",
-                  near.empty() ? "the options are units (m, cm, mm, um) and scale (a factor)"
+                  near.empty() ? "the options are units (m, cm, mm, um), scale (a factor) and allow_outside_data "
+                                 "(true or false)"
                                : "did you mean '" + near + "'?");
     }
   }
@@ -39,6 +40,14 @@ double length_scale(const ReadOptions& options, const std::filesystem::path& pat
     factor *= scale;
   }
   return factor;
+}
+
+bool allow_outside_data(const ReadOptions& options, const std::filesystem::path& path) {
+  auto it = options.find("allow_outside_data");
+  if (it == options.end() || it->second == "false") return false;
+  if (it->second == "true") return true;
+  throw Error("read option allow_outside_data = '" + it->second + "' for '" + path.string() + "' is not true or false",
+              "write allow_outside_data: true to let the header name data files outside its folder");
 }
 
 ReadOptions scale_options(double scale) {

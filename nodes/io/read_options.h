@@ -1,4 +1,5 @@
-// Reader options shared by every file format: "units" and "scale" turn the file's lengths into mm.
+// Reader options shared by every file format: "units" and "scale" turn the file's lengths into mm;
+// "allow_outside_data" lets a header name data files outside its folder.
 #pragma once
 #include <filesystem>
 
@@ -10,6 +11,10 @@ namespace mf::nodes::io {
 /// without it, `file_units_to_mm` (what the file itself declares, e.g. NIfTI xyzt_units; 1 for mesh
 /// formats, which declare nothing), times the "scale" option (default 1). Any other key is an error.
 double length_scale(const ReadOptions& options, const std::filesystem::path& path, double file_units_to_mm = 1.0);
+
+/// The "allow_outside_data" option (true or false, default false): whether a header may name a data
+/// file outside its own folder (a MetaImage's ElementDataFile). Throws mf::Error for another value.
+bool allow_outside_data(const ReadOptions& options, const std::filesystem::path& path);
 
 /// The ReadOptions that make a reader multiply lengths by `scale` (empty when scale is 1).
 ReadOptions scale_options(double scale);

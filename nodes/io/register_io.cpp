@@ -35,7 +35,9 @@ std::string matched_extension(const fs::path& path, const std::vector<std::strin
   return best;
 }
 
-Volume read_volume(const fs::path& path) { return is_nifti(path) ? read_nifti(path) : read_metaimage(path); }
+Volume read_volume(const fs::path& path, const ReadOptions& options) {
+  return is_nifti(path) ? read_nifti(path) : read_metaimage(path, allow_outside_data(options, path));
+}
 
 void write_volume(const Volume& v, const fs::path& path) {
   const std::string ext = matched_extension(path, kVolumeExtensions);
@@ -69,7 +71,7 @@ void flip_lps_ras(std::vector<float>& data) {
 }
 
 ValuePtr read_image(const fs::path& path, const ReadOptions& options) {
-  Volume v = read_volume(path);
+  Volume v = read_volume(path, options);
   if (v.components != 1)
     throw Error("'" + path.string() + "' holds " + std::to_string(v.components) + " components per voxel, not a scalar image",
                 v.components == 3 ? "connect it to an input of type field" : "extract one component first");
@@ -81,7 +83,7 @@ ValuePtr read_image(const fs::path& path, const ReadOptions& options) {
 }
 
 ValuePtr read_field(const fs::path& path, const ReadOptions& options) {
-  Volume v = read_volume(path);
+  Volume v = read_volume(path, options);
   if (v.components != 3)
     throw Error("'" + path.string() + "' holds " + std::to_string(v.components) +
                     " component(s) per voxel; a displacement field needs 3",

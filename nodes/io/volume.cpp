@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "framework/error.h"
+#include "framework/memory_limit.h"
 
 namespace mf::nodes::io {
 
@@ -14,6 +14,23 @@ void require_file(const std::filesystem::path& path) {
     throw Error("cannot open '" + path.string() + "': it is not a regular file", "give the path of a file");
   throw Error("cannot open '" + path.string() + "': no such file",
               "check the path; relative paths start from the working directory");
+}
+
+void require_volume_memory(const std::filesystem::path& path, const std::array<std::int64_t, 3>& dims,
+                           std::int64_t components, int stored_bytes) {
+  const auto n = checked_product({static_cast<std::uint64_t>(dims[0]), static_cast<std::uint64_t>(dims[1]),
+                                  static_cast<std::uint64_t>(dims[2]), static_cast<std::uint64_t>(components)});
+  std::optional<std::uint64_t> bytes;
+  if (n && *n <= UINT64_MAX / static_cast<std::uint64_t>(4 + stored_bytes)) bytes = *n * (4 + stored_bytes);
+  require_memory(bytes, std::string("'") + path.string() + "' (header: " + std::to_string(dims[0]) + " x " + std::to_string(dims[1]) +
+                            " x " + std::to_string(dims[2]) + " voxels, " + std::to_string(components) +
+                            (components == 1 ? " component" : " components") + " of " + std::to_string(stored_bytes) +
+                            (stored_bytes == 1 ? " byte" : " bytes") + ", read into float32)");
+}
+
+Error out_of_memory(const std::filesystem::path& path) {
+  return Error("cannot read '" + path.string() + "': the machine ran out of memory",
+               "close other programs, or set a lower --max-memory so that large files are refused up front");
 }
 
 bool is_orthonormal(const Grid& grid, double tolerance) {
@@ -57,7 +74,12 @@ Grid grid_from_affine(const std::array<std::int64_t, 3>& dims, const double (&af
     g.spacing[c] = len;
     for (int r = 0; r < 3; ++r) g.direction[3 * r + c] = affine[r][c] / len;
   }
-  for (int r = 0; r < 3; ++r) g.origin[r] = affine[r][3];
+  for (int r = 0; r < 3; ++r) {
+    if (!std::isfinite(affine[r][3]))
+      throw Error("'" + path + "' has an invalid origin (coordinate " + std::to_string(r) + " is not a number)",
+                  "the file's orientation matrix is corrupt; fix its header");
+    g.origin[r] = affine[r][3];
+  }
   return g;
 }
 

@@ -173,8 +173,10 @@ TEST_CASE("MetaImage reading names the file and the problem", "[io][metaimage][e
 
   write_text(dir / "junk.mha", "this is not a header\n");
   {
-    CaptureStderr err;  // MetaIO prints its own complaints too
-    CHECK(error_of("image", dir / "junk.mha") == "cannot read the MetaImage header of '" + (dir / "junk.mha").string() + "'");
+    CaptureStderr err;  // nothing but our error: MetaIO used to print its own complaints first
+    CHECK(error_of("image", dir / "junk.mha") ==
+          "'" + (dir / "junk.mha").string() + "':1: not a 'Key = Value' header line: 'this is not a header'");
+    CHECK(err.text().empty());
   }
 
   const std::string head = "ObjectType = Image\nNDims = 3\nBinaryData = True\nBinaryDataByteOrderMSB = False\n"

@@ -230,7 +230,7 @@ TEST_CASE("NIfTI reading names the file and the problem", "[io][nifti][errors]")
 
   write_qform_qfac_fixture(dir / "short.nii", 10);
   CHECK(message(image, dir / "short.nii") ==
-        "cannot read the voxel data of '" + (dir / "short.nii").string() + "': NIFTI file is truncated, some data is missing");
+        "'" + (dir / "short.nii").string() + "' is truncated: 110 bytes of voxel data after vox_offset 352, expected 120");
 
   Grid big;
   big.dims = {40, 40, 40};
@@ -238,7 +238,8 @@ TEST_CASE("NIfTI reading names the file and the problem", "[io][nifti][errors]")
   for (std::size_t v = 0; v < noisy.data.size(); ++v) noisy.data[v] = static_cast<float>((v * 2654435761u) % 1000);
   io_registry().writer_for("image", dir / "cut.nii.gz")->write(noisy, dir / "cut.nii.gz");
   fs::resize_file(dir / "cut.nii.gz", fs::file_size(dir / "cut.nii.gz") / 2);
-  CHECK_THAT(message(image, dir / "cut.nii.gz"), Contains("cannot read the voxel data of"));
+  CHECK(message(image, dir / "cut.nii.gz") ==
+        "'" + (dir / "cut.nii.gz").string() + "' is truncated: its voxel data ends before the 256000 bytes its header implies");
 
   write_dim_fixture(dir / "4d.nii", {4, 2, 2, 2, 3, 1, 1, 1});
   CHECK(message(image, dir / "4d.nii") ==
