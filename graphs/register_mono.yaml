@@ -1,0 +1,26 @@
+morphflow: 1
+doc: >
+  Mono-modal registration of a patient image (moving) to the atlas image (fixed), thesis section 4.3 with
+  the face-case settings of chapter 6 (SAD, lambda 200, 25 mm initial control spacing, 3 levels of 5
+  cycles): the moving image's intensities are matched to the fixed image's first (two MR scanners), then
+  an affine on a 3-level pyramid, then three B-spline levels whose spacing halves. The total transform maps
+  atlas points to patient points; `field` is its displacement on the atlas grid (transformix convention).
+inputs:
+  fixed:  {type: image, doc: "atlas image (the transform's domain)", default: ../../shared/data/mr/colin27_t1.nii.gz}
+  moving: {type: image, doc: "patient image", default: ../../shared/data/mr/seg3d_t1.nii.gz}
+nodes:
+  match:  {type: image.match_intensity, in: {moving: moving, fixed: fixed}}
+  affine: {type: register.affine, in: {fixed: fixed, moving: match.matched}, params: {transform: affine, metric: sad}}
+  ffd1:   {type: register.ffd_level, in: {fixed: fixed, moving: match.matched, init: affine.transform},
+           params: {spacing_mm: 25, lambda: 200, metric: sad}}
+  ffd2:   {type: register.ffd_level, in: {fixed: fixed, moving: match.matched, init: ffd1.transform},
+           params: {spacing_mm: 12.5, lambda: 200, metric: sad}}
+  ffd3:   {type: register.ffd_level, in: {fixed: fixed, moving: match.matched, init: ffd2.transform},
+           params: {spacing_mm: 6.25, lambda: 200, metric: sad}}
+  field:  {type: transform.to_field, in: {transform: ffd3.transform, reference: fixed}}
+  warp:   {type: image.warp, in: {image: moving, transform: ffd3.transform, reference: fixed}}
+  folds:  {type: transform.jacobian, in: {transform: ffd3.transform, reference: fixed}}
+outputs:
+  field:     {from: field.field, path: out/field.nii.gz}
+  warped:    {from: warp.warped, path: out/warped.nii.gz}
+  transform: {from: ffd3.transform, path: out/transform.mfv}

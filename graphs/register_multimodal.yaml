@@ -1,0 +1,24 @@
+morphflow: 1
+doc: >
+  Multi-modal registration of a patient image (moving) to the atlas image (fixed), thesis section 4.3 with
+  the face-case settings of chapter 6 (NMI with 64 bins, lambda 0.1, 40 mm initial control spacing, 3
+  levels of 5 cycles; CT <-> MR): an affine on a 3-level pyramid, then three B-spline levels whose spacing
+  halves; no intensity matching, as NMI needs none. The total transform maps atlas points to patient points; `field` is its displacement on the atlas grid (transformix convention).
+inputs:
+  fixed:  {type: image, doc: "atlas image (the transform's domain)", default: ../../shared/data/mr/stroke_t1.nii.gz}
+  moving: {type: image, doc: "patient image", default: ../../shared/data/mr/stroke_t2.nii.gz}
+nodes:
+  affine: {type: register.affine, in: {fixed: fixed, moving: moving}, params: {transform: affine, metric: nmi}}
+  ffd1:   {type: register.ffd_level, in: {fixed: fixed, moving: moving, init: affine.transform},
+           params: {spacing_mm: 40, lambda: 0.1, metric: nmi}}
+  ffd2:   {type: register.ffd_level, in: {fixed: fixed, moving: moving, init: ffd1.transform},
+           params: {spacing_mm: 20, lambda: 0.1, metric: nmi}}
+  ffd3:   {type: register.ffd_level, in: {fixed: fixed, moving: moving, init: ffd2.transform},
+           params: {spacing_mm: 10, lambda: 0.1, metric: nmi}}
+  field:  {type: transform.to_field, in: {transform: ffd3.transform, reference: fixed}}
+  warp:   {type: image.warp, in: {image: moving, transform: ffd3.transform, reference: fixed}}
+  folds:  {type: transform.jacobian, in: {transform: ffd3.transform, reference: fixed}}
+outputs:
+  field:     {from: field.field, path: out/field.nii.gz}
+  warped:    {from: warp.warped, path: out/warped.nii.gz}
+  transform: {from: ffd3.transform, path: out/transform.mfv}
