@@ -1,6 +1,7 @@
 #include "framework/cache.h"
 
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cstdlib>
 #include <cstring>
@@ -194,6 +195,9 @@ CacheEntry Cache::store(const Digest& key, const std::string& node_type, int nod
   auto path = entry_path(key);
   write_atomically(path, ".mfc", [&](const fs::path& tmp) {
     std::ofstream out(tmp, std::ios::binary);
+    if (!out)
+      throw Error("cannot create cache entry " + path.string() + ": " + std::strerror(errno),
+                  "check the free disk space and the permissions of the cache folder");
     out.write(kMagic, 8);
     out.write(reinterpret_cast<const char*>(&header_len), 8);
     out.write(std::string(header_len + 8, '\0').data(), static_cast<std::streamsize>(header_len + 8));

@@ -8,7 +8,8 @@
 
 namespace mf {
 
-Digest input_digest(const Registry& registry, const Cache& cache, const InputSlot& input, ValuePtr* value) {
+Digest input_digest(const Registry& registry, const Cache& cache, const InputSlot& input, ValuePtr* value,
+                    const Context& ctx) {
   struct stat st {};
   if (::stat(input.path.c_str(), &st) != 0)
     throw Error("cannot read input '" + input.name + "': " + input.path.string() + " does not exist", "check the path");
@@ -29,7 +30,7 @@ Digest input_digest(const Registry& registry, const Cache& cache, const InputSlo
   }
   const FileReader* reader = registry.reader_for(input.type, input.path);
   if (!reader) throw Error("no reader for " + input.type + " file " + input.path.string());
-  ValuePtr v = reader->read(input.path, input.options);
+  ValuePtr v = reader->read(input.path, input.options, ctx);
   Digest d = v->digest();
   std::error_code ec;
   std::filesystem::create_directories(cache.inputs_dir(), ec);

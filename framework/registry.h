@@ -3,9 +3,11 @@
 #include <filesystem>
 #include <functional>
 #include <map>
+#include <span>
 #include <string>
 #include <vector>
 
+#include "framework/context.h"
 #include "framework/node_spec.h"
 #include "framework/value.h"
 
@@ -20,17 +22,43 @@ struct TypeInfo {
   std::function<ValuePtr(ByteReader&)> decode;
 };
 
+/// Thrown by a reader whose file is readable but holds a value of another type (e.g. a field where an
+/// image was asked for), so that a caller trying several readers can prefer the other errors.
+class TypeMismatch : public Error {
+ public:
+  using Error::Error;
+};
+
+/// How many leading bytes of a file a reader's `sniff` sees (fewer when the file is shorter).
+constexpr std::size_t kSniffBytes = 512;
+
+/// Reads and writes take a Context for what is not an error: a reader or writer logs a warning as
+/// "warning: WHAT" (optionally followed by "\nhelp: HOW"); the run puts it in the report, the CLI prints it.
 struct FileReader {
   std::string type;                     ///< value type it produces
   std::vector<std::string> extensions;  ///< lowercase, with the dot: ".nii.gz"
-  std::function<ValuePtr(const std::filesystem::path&, const ReadOptions&)> read;
+  std::function<ValuePtr(const std::filesystem::path&, const ReadOptions&, const Context&)> read_file;
+  /// Optional: true when a file's first bytes look like this format, so that a file without a known
+  /// extension (e.g. a git-annex or DataLad symlink's target) is still read.
+  std::function<bool(std::span<const char> first_bytes)> sniff;
+
+  /// Calls read_file. Without `ctx` (tests, tools that print nothing) the warnings are dropped.
+  ValuePtr read(const std::filesystem::path& path, const ReadOptions& options,
+                const Context& ctx = null_context()) const {
+    return read_file(path, options, ctx);
+  }
 };
 
 /// A writer must leave either the complete file or nothing (use write_atomically).
 struct FileWriter {
   std::string type;
   std::vector<std::string> extensions;
-  std::function<void(const Value&, const std::filesystem::path&)> write;
+  std::function<void(const Value&, const std::filesystem::path&, const Context&)> write_file;
+
+  /// Calls write_file. Without `ctx` the warnings are dropped.
+  void write(const Value& value, const std::filesystem::path& path, const Context& ctx = null_context()) const {
+    write_file(value, path, ctx);
+  }
 };
 
 class Registry {
@@ -47,11 +75,15 @@ class Registry {
 
   const TypeInfo* find_type(const std::string& name) const;
   const NodeType* find(const std::string& id) const;
-  /// The reader/writer for a type and a path, by the longest matching extension; null if none.
+  /// The reader for a type and a path: by the longest matching extension of the name given, else (no
+  /// reader knows the name) by content, the first registered reader whose `sniff` accepts the file's
+  /// first bytes; null if none.
   const FileReader* reader_for(const std::string& type, const std::filesystem::path& path) const;
+  /// Every reader that could read this path, whatever its type, in registration order: those of the
+  /// longest matching extension, else those whose `sniff` accepts the content. For `info`/`convert`.
+  std::vector<const FileReader*> readers_for(const std::filesystem::path& path) const;
+  /// The writer for a type and a path, by the longest matching extension; null if none.
   const FileWriter* writer_for(const std::string& type, const std::filesystem::path& path) const;
-  /// Any reader for this path (first registered wins), for `info`/`convert` style use.
-  const FileReader* any_reader_for(const std::filesystem::path& path) const;
 
   const std::map<std::string, NodeType>& nodes() const { return nodes_; }
   const std::map<std::string, TypeInfo>& types() const { return types_; }
@@ -68,7 +100,11 @@ class Registry {
   std::vector<FileWriter> writers_;
 };
 
-/// Lowercase extension(s) of a path that a registered reader or writer could match, e.g. ".nii.gz".
+/// For an error's help: the extensions readers know, and those whose files are also recognised by their
+/// content whatever their name (`type` empty: every type).
+std::string readable_formats(const Registry& registry, const std::string& type = {});
+
+/// True when the path's file name ends in `extension` (lowercase, e.g. ".nii.gz"), ignoring case.
 bool path_has_extension(const std::filesystem::path& path, const std::string& extension);
 
 /// Runs `write(tmp)` on a temporary path beside `path` with the same extension, then renames it over

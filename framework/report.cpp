@@ -1,5 +1,6 @@
 #include "framework/report.h"
 
+#include <cctype>
 #include <fstream>
 #include <iomanip>
 #include <map>
@@ -46,6 +47,9 @@ std::string dot_escape(const std::string& s) {
   return out;
 }
 
+// The first line of a warning ("WHAT\nhelp: HOW" -> "WHAT").
+std::string first_line(const std::string& text) { return text.substr(0, text.find('\n')); }
+
 std::string range_text(const ParamSpec& p) {
   if (p.kind == ParamKind::Enum) {
     std::string s;
@@ -59,6 +63,19 @@ std::string range_text(const ParamSpec& p) {
 
 }  // namespace
 
+std::string first_sentence(const std::string& doc) {
+  int depth = 0;
+  for (std::size_t i = 0; i < doc.size(); ++i) {
+    const char c = doc[i];
+    if (c == '(') ++depth;
+    else if (c == ')' && depth > 0) --depth;
+    else if (c == '.' && depth == 0 &&
+             (i + 1 == doc.size() || (doc[i + 1] == ' ' && i + 2 < doc.size() && std::isupper(static_cast<unsigned char>(doc[i + 2])))))
+      return doc.substr(0, i + 1);
+  }
+  return doc;
+}
+
 std::string report_json(const RunReport& report) {
   json j;
   j["graph"] = report.graph_file;
@@ -67,6 +84,9 @@ std::string report_json(const RunReport& report) {
   j["peak_memory_bytes"] = report.peak_memory_bytes;
   j["ok"] = report.ok();
   j["cancelled"] = report.cancelled;
+  j["warnings"] = report.warnings;
+  j["inputs"] = json::array();
+  for (const auto& in : report.inputs) j["inputs"].push_back({{"name", in.name}, {"path", in.path}, {"warnings", in.warnings}});
   j["nodes"] = json::array();
   for (const auto& n : report.nodes) {
     json e;
@@ -87,11 +107,13 @@ std::string report_json(const RunReport& report) {
     if (!n.error.empty()) e["error"] = n.error;
     if (!n.help.empty()) e["help"] = n.help;
     if (!n.note.empty()) e["note"] = n.note;
+    e["warnings"] = n.warnings;
+    e["cache_write_failed"] = n.cache_write_failed;
     j["nodes"].push_back(e);
   }
   j["outputs"] = json::array();
   for (const auto& o : report.outputs) {
-    json e{{"name", o.name}, {"variant", o.variant}, {"path", o.path}, {"status", o.status}};
+    json e{{"name", o.name}, {"variant", o.variant}, {"path", o.path}, {"status", o.status}, {"warnings", o.warnings}};
     if (!o.error.empty()) e["error"] = o.error;
     j["outputs"].push_back(e);
   }
@@ -136,6 +158,7 @@ std::string report_table(const RunReport& report) {
     }
     if (!n.error.empty()) extra += (extra.empty() ? "" : "; ") + n.error;
     if (!n.note.empty()) extra += (extra.empty() ? "" : "; ") + n.note;
+    for (const auto& w : n.warnings) extra += (extra.empty() ? "warning: " : "; warning: ") + first_line(w);
     if (extra.size() > 120) extra = extra.substr(0, 117) + "...";
     s << extra << "\n";
   }
@@ -143,6 +166,12 @@ std::string report_table(const RunReport& report) {
     if (!o.path.empty() || o.status == "failed")
       s << "output " << o.name << (report.variants.size() > 1 ? " [" + o.variant + "]" : "") << ": " << o.status
         << (o.path.empty() ? "" : " " + o.path) << (o.error.empty() ? "" : " (" + o.error + ")") << "\n";
+  // Everything a node's notes do not show, in full: what the readers, writers and the cache had to say.
+  for (const auto& in : report.inputs)
+    for (const auto& w : in.warnings) s << "warning: input " << in.name << ": " << w << "\n";
+  for (const auto& o : report.outputs)
+    for (const auto& w : o.warnings) s << "warning: output " << o.name << ": " << w << "\n";
+  for (const auto& w : report.warnings) s << "warning: " << w << "\n";
   s << std::fixed << std::setprecision(3) << "total " << report.total_seconds << " s, peak memory "
     << format_size(report.peak_memory_bytes) << "\n";
   return s.str();
@@ -230,8 +259,7 @@ std::string describe_registry(const Registry& registry) {
   for (const auto& [id, t] : registry.nodes()) w = std::max(w, id.size());
   std::ostringstream s;
   for (const auto& [id, t] : registry.nodes()) {
-    std::string first = t.doc.substr(0, t.doc.find(". ") == std::string::npos ? t.doc.size() : t.doc.find(". ") + 1);
-    s << std::left << std::setw(w + 2) << id << first << "\n";
+    s << std::left << std::setw(w + 2) << id << first_sentence(t.doc) << "\n";
   }
   return s.str();
 }

@@ -22,7 +22,10 @@ std::string pipeline_dot(const Pipeline& pipeline, const std::map<std::string, s
 std::string comparison_csv(const RunReport& report);
 std::string comparison_markdown(const RunReport& report);
 
-/// `morphflow nodes`: one line per node type.
+/// The first sentence of a node doc: up to the first period outside parentheses that ends the text or
+/// is followed by a space and an upper-case letter ("(Catte et al. 1992)" and "eq. 3.5" do not end it).
+std::string first_sentence(const std::string& doc);
+/// `morphflow nodes`: one line per node type and the first sentence of its doc.
 std::string describe_registry(const Registry& registry);
 /// `morphflow nodes TYPE`: ports and params with defaults, units, ranges and docs.
 std::string describe_node(const NodeType& type);

@@ -3,9 +3,11 @@
 // digests, so consumers of a rebuilt-but-unchanged value hit the cache (early cutoff).
 #include "framework/run.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <mutex>
+#include <optional>
 #include <set>
 #include <sys/resource.h>
 #include <tbb/global_control.h>
@@ -13,6 +15,7 @@
 #include <tbb/task_arena.h>
 #include <tbb/task_group.h>
 
+#include "framework/allocation_error.h"
 #include "framework/run_record.h"
 
 namespace mf {
@@ -61,32 +64,51 @@ struct Slot {
   }
 };
 
-class NodeContext final : public Context {
+// "warning: WHAT" -> "WHAT"; nullopt for any other log line.
+std::optional<std::string> warning_of(std::string_view line) {
+  constexpr std::string_view kPrefix = "warning: ";
+  if (line.substr(0, kPrefix.size()) != kPrefix) return std::nullopt;
+  return std::string(line.substr(kPrefix.size()));
+}
+
+// What a node, a graph input's reader or an output's writer is given: its log lines go to the run log
+// under `label`, and its warnings (each once) into `warnings`, guarded by `mutex`.
+class RunContext final : public Context {
  public:
-  NodeContext(const std::string& id, ProgressSink* sink, const std::atomic<bool>* user_cancel,
-              const std::atomic<bool>* stop, int threads)
-      : id_(id), sink_(sink), user_cancel_(user_cancel), stop_(stop), threads_(threads) {}
+  RunContext(std::string label, ProgressSink* sink, const std::atomic<bool>* user_cancel, const std::atomic<bool>* stop,
+             int threads, std::mutex& mutex, std::vector<std::string>& warnings)
+      : label_(std::move(label)), sink_(sink), user_cancel_(user_cancel), stop_(stop), threads_(threads), mutex_(mutex),
+        warnings_(warnings) {}
   void progress(double f) const override {
-    if (sink_) sink_->progress(id_, f);
+    if (sink_) sink_->progress(label_, f);
   }
   bool cancelled() const override { return (user_cancel_ && user_cancel_->load()) || stop_->load(); }
   void log(std::string_view m) const override {
-    if (sink_) sink_->log(id_, std::string(m));
+    if (sink_) sink_->log(label_, std::string(m));
+    if (auto w = warning_of(m)) {
+      std::lock_guard lock(mutex_);
+      if (std::find(warnings_.begin(), warnings_.end(), *w) == warnings_.end()) warnings_.push_back(std::move(*w));
+    }
   }
   int threads() const override { return threads_; }
 
  private:
-  std::string id_;
+  std::string label_;
   ProgressSink* sink_;
   const std::atomic<bool>* user_cancel_;
   const std::atomic<bool>* stop_;
   int threads_;
+  std::mutex& mutex_;
+  std::vector<std::string>& warnings_;
 };
 
 class Executor {
  public:
   Executor(const Registry& reg, const Pipeline& pipe, const Cache& cache, const RunOptions& opt)
-      : reg_(reg), pipe_(pipe), cache_(cache), opt_(opt), inputs_(pipe.inputs.size()), records_(pipe.nodes.size()) {
+      : reg_(reg), pipe_(pipe), cache_(cache), opt_(opt), inputs_(pipe.inputs.size()), input_records_(pipe.inputs.size()),
+        records_(pipe.nodes.size()) {
+    for (std::size_t k = 0; k < pipe.inputs.size(); ++k)
+      input_records_[k] = {pipe.inputs[k].name, pipe.inputs[k].path.string(), {}};
     outputs_.resize(pipe.nodes.size());
     for (std::size_t i = 0; i < pipe.nodes.size(); ++i) {
       const auto& inst = pipe.nodes[i];
@@ -130,27 +152,31 @@ class Executor {
     int threads = opt_.threads > 0 ? opt_.threads : tbb::info::default_concurrency();
     tbb::global_control budget(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(threads));
     threads_ = threads;
-    for (std::size_t k = 0; k < pipe_.inputs.size(); ++k) {
-      const auto& in = pipe_.inputs[k];
-      auto& slot = *inputs_[k];
-      slot.load = [this, &in]() {
-        const FileReader* reader = reg_.reader_for(in.type, in.path);
-        return reader->read(in.path, in.options);
+    for (std::size_t k = 0; k < pipe_.inputs.size(); ++k)
+      inputs_[k]->load = [this, k]() {
+        const auto& in = pipe_.inputs[k];
+        try {
+          return reg_.reader_for(in.type, in.path)->read(in.path, in.options, input_context(k));
+        } catch (const std::exception& e) {
+          if (auto a = allocation_error(e, input_subject(k), AllocationSite::File)) throw *a;
+          throw;
+        }
       };
-    }
     // Input digests first (usually memo hits); a failure here stops the run with a clear message.
-    std::string input_error;
+    std::string input_error, input_help;
     tbb::task_group inputs_group;
     std::mutex err_mutex;
     for (std::size_t k = 0; k < pipe_.inputs.size(); ++k)
       inputs_group.run([&, k] {
         try {
           ValuePtr v;
-          inputs_[k]->digest = input_digest(reg_, cache_, pipe_.inputs[k], &v);
+          inputs_[k]->digest = input_digest(reg_, cache_, pipe_.inputs[k], &v, input_context(k));
           if (v) inputs_[k]->value = std::move(v);
         } catch (const std::exception& e) {
+          auto a = allocation_error(e, input_subject(k), AllocationSite::File);
           std::lock_guard lock(err_mutex);
-          input_error += std::string(input_error.empty() ? "" : "\n") + e.what();
+          input_error += std::string(input_error.empty() ? "" : "\n") + (a ? a->what() : e.what());
+          if (a && input_help.empty()) input_help = a->help();
         }
       });
     inputs_group.wait();
@@ -168,7 +194,9 @@ class Executor {
       failure.type = "input";
       failure.status = NodeStatus::Failed;
       failure.error = input_error;
+      failure.help = input_help;
       report.nodes.insert(report.nodes.begin(), failure);
+      report.inputs = input_records_;
       report.total_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
       return report;
     }
@@ -180,13 +208,22 @@ class Executor {
     for (int i : roots) group_.run([this, i] { process(i); });
     group_.wait();
     write_outputs(report);
+    report.inputs = input_records_;
     report.nodes = records_;
     report.cancelled = opt_.cancel && opt_.cancel->load();
     report.total_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
     struct rusage usage {};
     getrusage(RUSAGE_SELF, &usage);
     report.peak_memory_bytes = static_cast<std::uint64_t>(usage.ru_maxrss) * 1024;
-    save_run_record(cache_, pipe_, report);
+    const auto not_cached = std::count_if(records_.begin(), records_.end(), [](const NodeRecord& r) { return r.cache_write_failed; });
+    if (not_cached > 0)
+      report.warnings.push_back(std::to_string(not_cached) + " of " + std::to_string(records_.size()) +
+                                " node results were not stored in the cache " + cache_.root().string() + " (" +
+                                first_cache_error_ + "); the next run computes them again\n"
+                                "help: free space in the cache folder or make it writable, or pass --cache DIR");
+    if (auto problem = save_run_record(cache_, pipe_, report))
+      report.warnings.push_back("the run record was not saved in the cache (" + *problem +
+                                "), so `plan` cannot compare the next run with this one");
     return report;
   }
 
@@ -196,6 +233,19 @@ class Executor {
   }
 
   bool stopped() const { return stop_.load() || (opt_.cancel && opt_.cancel->load()); }
+
+  RunContext context(std::string label, std::vector<std::string>& warnings) {
+    return RunContext(std::move(label), opt_.progress, opt_.cancel, &stop_, threads_, notes_mutex_, warnings);
+  }
+  RunContext input_context(std::size_t k) { return context("input " + pipe_.inputs[k].name, input_records_[k].warnings); }
+  std::string input_subject(std::size_t k) const {
+    return "cannot read input '" + pipe_.inputs[k].name + "' (" + pipe_.inputs[k].path.string() + ")";
+  }
+
+  NodeStatus status_of(int i) {
+    std::lock_guard lock(notes_mutex_);
+    return records_[i].status;
+  }
 
   void finish(int i) {
     if (opt_.progress) opt_.progress->finished(records_[i]);
@@ -263,7 +313,21 @@ class Executor {
             records_[producer].note = std::string(e.what()) + "; recomputed";
           }
           if (opt_.progress) opt_.progress->log(pipe_.nodes[producer].id, e.what());
-          compute(producer, resolve_params(producer));
+          // It ran after all: the report must not call it cached.
+          const auto t0 = Clock::now();
+          try {
+            compute(producer, resolve_params(producer));
+          } catch (const std::exception& failure) {
+            std::lock_guard notes(notes_mutex_);
+            records_[producer].status = NodeStatus::Failed;
+            records_[producer].error = failure.what();
+            throw;
+          }
+          {
+            std::lock_guard notes(notes_mutex_);
+            records_[producer].status = NodeStatus::Ran;
+            records_[producer].seconds += std::chrono::duration<double>(Clock::now() - t0).count();
+          }
           recovered_.insert(producer);
         }
       }
@@ -284,8 +348,8 @@ class Executor {
     std::vector<ValuePtr> in_values(inst.inputs.size());
     for (std::size_t p = 0; p < inst.inputs.size(); ++p)
       if (inst.inputs[p].kind != Source::Kind::None) in_values[p] = get_value(inst.inputs[p]);
-    NodeContext ctx(inst.id, opt_.progress, opt_.cancel, &stop_, threads_);
-    auto outs = inst.type->run(in_values, params, ctx);
+    auto& r = records_[i];
+    auto outs = inst.type->run(in_values, params, context(inst.id, r.warnings));
     std::vector<Digest> digests;
     std::vector<std::string> names;
     for (std::size_t p = 0; p < outs.size(); ++p) {
@@ -300,9 +364,13 @@ class Executor {
     try {
       stored = cache_.store(key, inst.type->id, inst.type->version, names, outs, digests);
     } catch (const std::exception& e) {
-      if (opt_.progress) opt_.progress->log(inst.id, std::string("result not cached: ") + e.what());
+      const std::string warning = std::string("result not cached: ") + e.what();
+      if (opt_.progress) opt_.progress->log(inst.id, warning);
+      std::lock_guard lock(notes_mutex_);
+      r.warnings.push_back(warning);
+      r.cache_write_failed = true;
+      if (first_cache_error_.empty()) first_cache_error_ = e.what();
     }
-    auto& r = records_[i];
     r.outputs = digests;
     r.summaries.clear();
     for (const auto& v : outs) r.summaries.push_back(v->summary());
@@ -324,7 +392,7 @@ class Executor {
     const auto& inst = pipe_.nodes[i];
     const auto t0 = Clock::now();
     for (int p : predecessors(i)) {
-      auto st = records_[p].status;
+      auto st = status_of(p);
       if (st == NodeStatus::Failed || st == NodeStatus::Skipped) {
         r.status = NodeStatus::Skipped;
         r.note = "upstream '" + records_[p].id + "' " + status_name(st);
@@ -372,7 +440,9 @@ class Executor {
       r.help = e.help();
     } catch (const std::exception& e) {
       r.status = NodeStatus::Failed;
-      r.error = e.what();
+      const auto a = allocation_error(e, {}, AllocationSite::Node);
+      r.error = a ? a->what() : e.what();
+      if (a) r.help = a->help();
     }
     r.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
     if (r.status == NodeStatus::Failed && !opt_.keep_going) stop_ = true;
@@ -382,22 +452,24 @@ class Executor {
   void write_outputs(RunReport& report) {
     auto previous = load_output_stamps(cache_, pipe_);
     for (const auto& o : pipe_.outputs) {
-      OutputRecord rec{o.name, o.variant, o.path.string(), "skipped", {}, {}};
-      if (o.from.kind == Source::Kind::NodeOutput) {
-        auto st = records_[o.from.index].status;
-        if (st == NodeStatus::Ran || st == NodeStatus::Cached) {
-          rec.digest = slot_of(o.from).digest;
-          if (o.path.empty()) rec.status = "unchanged";
-          else if (output_is_current(previous, o.path, rec.digest)) rec.status = "unchanged";
-          else {
-            try {
-              ValuePtr v = get_value(o.from);
-              reg_.writer_for(std::string(v->type_name()), o.path)->write(*v, o.path);
-              rec.status = "written";
-            } catch (const std::exception& e) {
-              rec.status = "failed";
-              rec.error = e.what();
-            }
+      OutputRecord rec{o.name, o.variant, o.path.string(), "skipped", {}, {}, {}};
+      // A graph input is always there by now (the run stops first when one cannot be read): an output
+      // taken straight from it converts the file.
+      const bool available = o.from.kind == Source::Kind::GraphInput ||
+                             (o.from.kind == Source::Kind::NodeOutput && (status_of(o.from.index) == NodeStatus::Ran ||
+                                                                          status_of(o.from.index) == NodeStatus::Cached));
+      if (available) {
+        rec.digest = slot_of(o.from).digest;
+        if (o.path.empty() || output_is_current(previous, o.path, rec.digest)) rec.status = "unchanged";
+        else {
+          try {
+            ValuePtr v = get_value(o.from);
+            reg_.writer_for(std::string(v->type_name()), o.path)->write(*v, o.path, context("output " + o.name, rec.warnings));
+            rec.status = "written";
+          } catch (const std::exception& e) {
+            rec.status = "failed";
+            const auto a = allocation_error(e, "cannot write '" + o.path.string() + "'", AllocationSite::File);
+            rec.error = a ? a->what() : e.what();
           }
         }
       }
@@ -411,12 +483,14 @@ class Executor {
   const Cache& cache_;
   const RunOptions& opt_;
   std::vector<std::unique_ptr<Slot>> inputs_;
+  std::vector<InputRecord> input_records_;
   std::vector<std::vector<std::unique_ptr<Slot>>> outputs_;
   std::vector<NodeRecord> records_;
   std::vector<std::vector<int>> successors_;
   std::vector<std::atomic<int>> pending_;
   std::atomic<bool> stop_{false};
-  std::mutex notes_mutex_;
+  std::mutex notes_mutex_;  ///< guards what other threads change in records (status, note, warnings)
+  std::string first_cache_error_;  ///< why the first result could not be stored (guarded by notes_mutex_)
   std::recursive_mutex recover_mutex_;
   std::set<int> recovered_;  ///< instances recomputed after a corrupt entry (guarded by recover_mutex_)
   tbb::task_group group_;

@@ -27,6 +27,17 @@ struct NodeRecord {
   std::vector<Digest> outputs;
   std::vector<std::string> summaries;  ///< one line per output, e.g. "image 64x64x64 @ 2x2x2 mm, range [0, 152]"
   std::vector<NamedNumber> numbers;  ///< "port.name" -> value, from outputs that expose numbers
+  /// What the node logged as "warning: ..." (without that prefix), and "result not cached: ..." when its
+  /// outputs could not be stored (then cache_write_failed is set: the next run computes it again).
+  std::vector<std::string> warnings;
+  bool cache_write_failed = false;
+};
+
+/// A graph input file; warnings are those its reader gave when it was read in this run (an input whose
+/// digest was remembered and whose value no node needed is not read).
+struct InputRecord {
+  std::string name, path;
+  std::vector<std::string> warnings;
 };
 
 struct OutputRecord {
@@ -34,13 +45,18 @@ struct OutputRecord {
   std::string status;  ///< written | unchanged | failed | skipped
   std::string error;
   Digest digest;
+  std::vector<std::string> warnings;  ///< from the writer, e.g. data the format cannot hold
 };
 
 struct RunReport {
   std::string graph_file;
   std::vector<std::string> variants;
+  std::vector<InputRecord> inputs;
   std::vector<NodeRecord> nodes;
   std::vector<OutputRecord> outputs;
+  /// About the run as a whole, e.g. results that could not be stored because the cache is full or
+  /// read-only. Each warning is "WHAT" or "WHAT\nhelp: HOW".
+  std::vector<std::string> warnings;
   double total_seconds = 0;
   std::uint64_t peak_memory_bytes = 0;
   bool cancelled = false;
@@ -81,7 +97,8 @@ std::vector<PlanLine> plan_pipeline(const Registry& registry, const Pipeline& pi
 Digest node_key(const NodeType& type, const std::vector<ParamValue>& params, const std::vector<Digest>& inputs);
 
 /// Content digest of a graph input file, memoised on (path, size, mtime_ns, inode) in the cache.
-/// Sets `value` when it had to read the file.
-Digest input_digest(const Registry& registry, const Cache& cache, const InputSlot& input, ValuePtr* value);
+/// Sets `value` when it had to read the file; the reader's warnings go to `ctx`.
+Digest input_digest(const Registry& registry, const Cache& cache, const InputSlot& input, ValuePtr* value,
+                    const Context& ctx);
 
 }  // namespace mf

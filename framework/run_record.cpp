@@ -40,7 +40,7 @@ json load_record(const Cache& cache, const Pipeline& pipe) {
 
 }  // namespace
 
-void save_run_record(const Cache& cache, const Pipeline& pipe, const RunReport& report) {
+std::optional<std::string> save_run_record(const Cache& cache, const Pipeline& pipe, const RunReport& report) {
   json rec = load_record(cache, pipe);
   rec["graph"] = pipe.graph_file.string();
   for (const auto& n : report.nodes) {
@@ -63,9 +63,10 @@ void save_run_record(const Cache& cache, const Pipeline& pipe, const RunReport& 
       std::ofstream out(tmp);
       out << rec.dump(1) << "\n";
     });
-  } catch (const std::exception&) {
-    // a read-only cache loses only the record
+  } catch (const std::exception& e) {
+    return e.what();  // a read-only cache loses only the record
   }
+  return std::nullopt;
 }
 
 OutputStamps load_output_stamps(const Cache& cache, const Pipeline& pipe) {
@@ -86,7 +87,7 @@ bool output_is_current(const OutputStamps& stamps, const fs::path& path, const D
 std::vector<PlanLine> plan_pipeline(const Registry& registry, const Pipeline& pipe, const Cache& cache) {
   json rec = load_record(cache, pipe);
   std::vector<Digest> input_digests;
-  for (const auto& in : pipe.inputs) input_digests.push_back(input_digest(registry, cache, in, nullptr));
+  for (const auto& in : pipe.inputs) input_digests.push_back(input_digest(registry, cache, in, nullptr, null_context()));
   // Per instance: output digests and numbers when known (cached), else empty (it would run).
   std::vector<std::optional<CacheEntry>> known(pipe.nodes.size());
   std::vector<PlanLine> lines;

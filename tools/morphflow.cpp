@@ -6,6 +6,7 @@
 #include <iostream>
 #include <unistd.h>
 
+#include "framework/allocation_error.h"
 #include "framework/cache.h"
 #include "framework/graph.h"
 #include "framework/memory_limit.h"
@@ -62,6 +63,18 @@ void load_registry(mf::Registry& reg, const Common& c) {
   for (const auto& p : c.plugins) mf::load_plugin(reg, p);
 }
 
+// What readers and writers have to say outside a run (`convert`, `info`): their warnings, on stderr.
+class StderrWarnings final : public mf::Context {
+ public:
+  void log(std::string_view message) const override { std::cerr << message << "\n" << std::flush; }
+};
+
+int print_error(const mf::Error& e) {
+  std::cerr << "error: " << e.what() << "\n";
+  if (!e.help().empty()) std::cerr << "help: " << e.help() << "\n";
+  return 1;
+}
+
 fs::path cache_dir_of(const Common& c) { return c.cache_dir.empty() ? mf::default_cache_dir() : fs::path(c.cache_dir); }
 
 int run_graph(const mf::Registry& reg, const fs::path& graph, const Common& c) {
@@ -87,6 +100,7 @@ int run_graph(const mf::Registry& reg, const fs::path& graph, const Common& c) {
     mf::write_text_file(fs::path(prefix).concat(".md"), mf::comparison_markdown(report));
     if (!c.quiet) std::cout << "comparison: " << prefix.string() << ".csv, " << prefix.string() << ".md\n" << mf::comparison_markdown(report);
   }
+  for (const auto& w : report.warnings) std::cerr << "warning: " << w << "\n";
   for (const auto& n : report.nodes)
     if (n.status == mf::NodeStatus::Failed) {
       std::cerr << "error: node '" << n.id << "' (" << n.type << ") failed: " << n.error << "\n";
@@ -192,12 +206,12 @@ int main(int argc, char** argv) {
       return rc;
     }
     if (*convert) {
-      mf::nodes::io::convert_file(reg, convert_in, convert_out, scale);
+      mf::nodes::io::convert_file(reg, convert_in, convert_out, scale, StderrWarnings());
       std::cout << "wrote " << convert_out << "\n";
       return 0;
     }
     if (*info) {
-      std::cout << mf::nodes::io::describe_file(reg, info_file);
+      std::cout << mf::nodes::io::describe_file(reg, info_file, StderrWarnings());
       return 0;
     }
     if (*plan) {
@@ -257,10 +271,13 @@ int main(int argc, char** argv) {
     std::cerr << e.what() << "\n";
     return 2;
   } catch (const mf::Error& e) {
-    std::cerr << "error: " << e.what() << "\n";
-    if (!e.help().empty()) std::cerr << "help: " << e.help() << "\n";
-    return 1;
+    return print_error(e);
   } catch (const std::exception& e) {
+    // Memory that ran out or an impossible size outside a node: say so and for which file.
+    const std::string subject = *info      ? "cannot read '" + info_file + "'"
+                                : *convert ? "cannot convert '" + convert_in + "' to '" + convert_out + "'"
+                                : graph.empty() ? std::string() : "cannot process '" + graph + "'";
+    if (auto a = mf::allocation_error(e, subject, mf::AllocationSite::File)) return print_error(*a);
     std::cerr << "error: " << e.what() << "\n";
     return 1;
   }

@@ -109,36 +109,39 @@ std::string axis_codes(const Grid& grid) {
   return out;
 }
 
-ValuePtr read_any(const Registry& registry, const std::filesystem::path& path, const ReadOptions& options) {
-  std::size_t best = 0;
-  for (const auto& r : registry.readers())
-    for (const auto& e : r.extensions)
-      if (path_has_extension(path, e)) best = std::max(best, e.size());
-  std::optional<Error> first_error;
-  for (const auto& r : registry.readers()) {
-    bool match = false;
-    for (const auto& e : r.extensions) match = match || (e.size() == best && path_has_extension(path, e));
-    if (!match) continue;
+ValuePtr read_any(const Registry& registry, const std::filesystem::path& path, const ReadOptions& options, const Context& ctx) {
+  // A reader of another type saying so is expected; the error of the reader for the file's own type
+  // (damage, a missing data file) is the one to show.
+  std::optional<Error> first_error, first_mismatch;
+  for (const FileReader* r : registry.readers_for(path)) {
     try {
-      return r.read(path, options);
+      return r->read(path, options, ctx);
+    } catch (const TypeMismatch& e) {
+      if (!first_mismatch) first_mismatch = e;
     } catch (const Error& e) {
       if (!first_error) first_error = e;
     }
   }
   if (first_error) throw *first_error;
-  throw Error("no reader for '" + path.string() + "'", "readable formats: " + all_extensions(registry, nullptr));
+  if (first_mismatch) throw *first_mismatch;
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec))
+    throw Error("cannot open '" + path.string() + "': no such file", "check the path");
+  throw Error("no reader for '" + path.string() + "': neither its name nor its content is of a known format",
+              readable_formats(registry));
 }
 
-void convert_file(const Registry& registry, const std::filesystem::path& in, const std::filesystem::path& out, double scale) {
+void convert_file(const Registry& registry, const std::filesystem::path& in, const std::filesystem::path& out, double scale,
+                  const Context& ctx) {
   if (!(scale > 0) || !std::isfinite(scale))
     throw Error("scale " + num(scale) + " is not a positive number", "give a factor such as 1000 (metres to millimetres)");
-  ValuePtr value = read_any(registry, in, scale_options(scale));
+  ValuePtr value = read_any(registry, in, scale_options(scale), ctx);
   const std::string type(value->type_name());
   const FileWriter* writer = registry.writer_for(type, out);
   if (!writer)
     throw Error("cannot write the " + type + " read from '" + in.string() + "' to '" + out.string() + "'",
                 "a " + type + " can be written as: " + all_extensions(registry, &type));
-  writer->write(*value, out);
+  writer->write(*value, out, ctx);
 }
 
 std::string describe_value(const Value& value) {
@@ -165,8 +168,8 @@ std::string describe_value(const Value& value) {
   return s;
 }
 
-std::string describe_file(const Registry& registry, const std::filesystem::path& path) {
-  return path.string() + ": " + describe_value(*read_any(registry, path));
+std::string describe_file(const Registry& registry, const std::filesystem::path& path, const Context& ctx) {
+  return path.string() + ": " + describe_value(*read_any(registry, path, {}, ctx));
 }
 
 }  // namespace mf::nodes::io

@@ -1,7 +1,6 @@
 #include "nodes/io/mesh_checks.h"
 
 #include <algorithm>
-#include <iostream>
 
 #include "framework/error.h"
 #include "nodes/mesh/jacobian.h"
@@ -23,7 +22,7 @@ std::string inverted_warning(const Mesh& mesh, const std::filesystem::path& path
          std::to_string(mesh.cell_count()) +
          " elements are inverted or degenerate (a corner Jacobian <= 0), the first is element " +
          std::to_string(bad.front() + 1) + " (1-based, in file order)\n" +
-         "help: check the element node order the file was written with; morphflow keeps the elements as they are\n";
+         "help: check the element node order the file was written with; morphflow keeps the elements as they are";
 }
 
 std::vector<std::int64_t> sorted_unique(std::vector<std::int64_t> ids) {
@@ -32,7 +31,7 @@ std::vector<std::int64_t> sorted_unique(std::vector<std::int64_t> ids) {
   return ids;
 }
 
-void finish_mesh(Mesh& mesh, const std::filesystem::path& path, double scale) {
+void finish_mesh(Mesh& mesh, const std::filesystem::path& path, double scale, const Context& ctx) {
   if (scale != 1.0)
     for (auto& p : mesh.points)
       for (auto& x : p) x *= scale;
@@ -44,7 +43,7 @@ void finish_mesh(Mesh& mesh, const std::filesystem::path& path, double scale) {
     throw Error("'" + path.string() + "': " + e.what(), e.help());
   }
   auto warning = inverted_warning(mesh, path);
-  if (!warning.empty()) std::cerr << warning << std::flush;
+  if (!warning.empty()) ctx.log(warning);
 }
 
 }  // namespace mf::nodes::io

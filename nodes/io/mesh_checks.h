@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "framework/context.h"
 #include "nodes/types/mesh.h"
 
 namespace mf::nodes::io {
@@ -14,13 +15,13 @@ namespace mf::nodes::io {
 std::vector<std::int64_t> inverted_elements(const Mesh& mesh);
 
 /// The warning for a mesh with inverted elements, e.g. "warning: 'a.inp': 2 of 10 elements are
-/// inverted or degenerate (a corner Jacobian <= 0), the first is element 4 (1-based)", followed by a
-/// help line; empty when there are none.
+/// inverted or degenerate (a corner Jacobian <= 0), the first is element 4 (1-based)", then "\nhelp: "
+/// and the fix; empty when there are none.
 std::string inverted_warning(const Mesh& mesh, const std::filesystem::path& path);
 
 /// Multiplies the coordinates by `scale`, sorts and de-duplicates every set, validates the mesh, and
-/// prints inverted_warning to stderr (elements are never flipped).
-void finish_mesh(Mesh& mesh, const std::filesystem::path& path, double scale);
+/// logs inverted_warning to `ctx` (elements are never flipped).
+void finish_mesh(Mesh& mesh, const std::filesystem::path& path, double scale, const Context& ctx);
 
 /// Sorted, de-duplicated copy of an index list.
 std::vector<std::int64_t> sorted_unique(std::vector<std::int64_t> ids);

@@ -1,7 +1,9 @@
 #include "nodes/io/register_io.h"
 
-#include <iostream>
+#include <cstring>
 #include <memory>
+#include <span>
+#include <string_view>
 
 #include "framework/error.h"
 #include "framework/registry.h"
@@ -35,7 +37,49 @@ std::string matched_extension(const fs::path& path, const std::vector<std::strin
   return best;
 }
 
-Volume read_volume(const fs::path& path) { return is_nifti(path) ? read_nifti(path) : read_metaimage(path); }
+// Content sniffers: what a file without a known extension (a git-annex or DataLad symlink's target)
+// is read as. They look at the first bytes only; the reader still validates the whole file.
+bool has_bytes(std::span<const char> b, std::size_t offset, std::string_view magic) {
+  return b.size() >= offset + magic.size() && std::memcmp(b.data() + offset, magic.data(), magic.size()) == 0;
+}
+
+// NIfTI-1 single file: "n+1\0" at 344; NIfTI-2: "n+2\0" at 4; gzip (only .nii.gz among our formats).
+bool sniff_nifti(std::span<const char> b) {
+  using namespace std::string_view_literals;
+  return has_bytes(b, 344, "n+1\0"sv) || has_bytes(b, 4, "n+2\0"sv) || has_bytes(b, 0, "\x1f\x8b"sv);
+}
+
+// A MetaImage header: a line "ObjectType = ..." or "NDims = ..." among the first.
+bool sniff_metaimage(std::span<const char> b) {
+  const std::string_view text(b.data(), b.size());
+  for (std::size_t at = 0; at < text.size();) {
+    auto end = text.find('\n', at);
+    std::string_view line = text.substr(at, end == std::string_view::npos ? std::string_view::npos : end - at);
+    line.remove_prefix(std::min(line.find_first_not_of(" \t"), line.size()));
+    for (std::string_view key : {"ObjectType", "NDims"})
+      if (line.substr(0, key.size()) == key) {
+        auto rest = line.substr(key.size());
+        rest.remove_prefix(std::min(rest.find_first_not_of(" \t"), rest.size()));
+        if (!rest.empty() && rest.front() == '=') return true;
+      }
+    if (end == std::string_view::npos) break;
+    at = end + 1;
+  }
+  return false;
+}
+
+bool sniff_vtk_xml(std::span<const char> b) { return std::string_view(b.data(), b.size()).find("<VTKFile") != std::string_view::npos; }
+
+bool sniff_legacy_vtk(std::span<const char> b) { return has_bytes(b, 0, "# vtk DataFile"); }
+
+struct VolumeFormat {
+  std::vector<std::string> extensions;
+  Volume (*read)(const fs::path&);
+  bool (*sniff)(std::span<const char>);
+};
+
+const VolumeFormat kNifti{{".nii", ".nii.gz"}, &read_nifti, &sniff_nifti};
+const VolumeFormat kMetaImage{{".mha", ".mhd"}, &read_metaimage, &sniff_metaimage};
 
 void write_volume(const Volume& v, const fs::path& path) {
   const std::string ext = matched_extension(path, kVolumeExtensions);
@@ -68,11 +112,11 @@ void flip_lps_ras(std::vector<float>& data) {
   }
 }
 
-ValuePtr read_image(const fs::path& path, const ReadOptions& options) {
-  Volume v = read_volume(path);
+ValuePtr image_from(Volume v, const fs::path& path, const ReadOptions& options) {
   if (v.components != 1)
-    throw Error("'" + path.string() + "' holds " + std::to_string(v.components) + " components per voxel, not a scalar image",
-                v.components == 3 ? "connect it to an input of type field" : "extract one component first");
+    throw TypeMismatch(
+        "'" + path.string() + "' holds " + std::to_string(v.components) + " components per voxel, not a scalar image",
+        v.components == 3 ? "connect it to an input of type field" : "extract one component first");
   auto image = std::make_shared<Image>();
   image->grid = v.grid;
   scale_grid(image->grid, length_scale(options, path, v.units_to_mm));
@@ -80,12 +124,11 @@ ValuePtr read_image(const fs::path& path, const ReadOptions& options) {
   return image;
 }
 
-ValuePtr read_field(const fs::path& path, const ReadOptions& options) {
-  Volume v = read_volume(path);
+ValuePtr field_from(Volume v, const fs::path& path, const ReadOptions& options) {
   if (v.components != 3)
-    throw Error("'" + path.string() + "' holds " + std::to_string(v.components) +
-                    " component(s) per voxel; a displacement field needs 3",
-                v.components == 1 ? "connect it to an input of type image" : "give a 3-component vector file");
+    throw TypeMismatch("'" + path.string() + "' holds " + std::to_string(v.components) +
+                           " component(s) per voxel; a displacement field needs 3",
+                       v.components == 1 ? "connect it to an input of type image" : "give a 3-component vector file");
   const double s = length_scale(options, path, v.units_to_mm);
   auto field = std::make_shared<Field>();
   field->grid = v.grid;
@@ -97,12 +140,22 @@ ValuePtr read_field(const fs::path& path, const ReadOptions& options) {
   return field;
 }
 
-void write_image(const Value& value, const fs::path& path) {
+// One reader per type and format, so that a file chosen by its content is read by that format.
+void add_volume_readers(Registry& r, const std::string& type, ValuePtr (*from)(Volume, const fs::path&, const ReadOptions&)) {
+  for (const VolumeFormat* f : {&kNifti, &kMetaImage})
+    r.add_reader({type, f->extensions,
+                  [f, from](const fs::path& path, const ReadOptions& options, const Context&) {
+                    return from(f->read(path), path, options);
+                  },
+                  f->sniff});
+}
+
+void write_image(const Value& value, const fs::path& path, const Context&) {
   const auto& image = dynamic_cast<const Image&>(value);
   write_volume({image.grid, 1, image.data}, path);
 }
 
-void write_field(const Value& value, const fs::path& path) {
+void write_field(const Value& value, const fs::path& path, const Context&) {
   const auto& field = dynamic_cast<const Field&>(value);
   Volume v{field.grid, 3, field.data};
   flip_lps_ras(v.data);
@@ -115,10 +168,11 @@ struct MeshFormat {
   void (*write)(const Mesh&, const fs::path&);
   bool keeps_sets = true;
   bool keeps_data = true;  // false: only ANSYS's own ansys_* cell data (if any) is kept
+  bool (*sniff)(std::span<const char>) = nullptr;
 };
 
 // Writing to a format that cannot hold everything is allowed, but never silent.
-void warn_dropped(const Mesh& mesh, const fs::path& path, const MeshFormat& format) {
+void warn_dropped(const Mesh& mesh, const fs::path& path, const MeshFormat& format, const Context& ctx) {
   std::vector<std::string> dropped;
   if (!format.keeps_sets && (!mesh.node_sets.empty() || !mesh.element_sets.empty())) dropped.push_back("node and element sets");
   if (!format.keeps_data && !mesh.point_data.empty()) dropped.push_back("point data");
@@ -131,8 +185,8 @@ void warn_dropped(const Mesh& mesh, const fs::path& path, const MeshFormat& form
   if (dropped.empty()) return;
   std::string what;
   for (std::size_t i = 0; i < dropped.size(); ++i) what += (i ? (i + 1 == dropped.size() ? " and " : ", ") : "") + dropped[i];
-  std::cerr << "warning: '" << path.string() << "': the mesh's " << what << " are not written (the format has no place for them)\n"
-            << "help: write a .vtu to keep them\n" << std::flush;
+  ctx.log("warning: '" + path.string() + "': the mesh's " + what + " are not written (the format has no place for them)\n"
+          "help: write a .vtu to keep them");
 }
 
 void write_ansys_pair(const Mesh& mesh, const fs::path& path) {
@@ -143,16 +197,18 @@ void write_ansys_pair(const Mesh& mesh, const fs::path& path) {
 }
 
 void add_mesh_format(Registry& r, const MeshFormat& format) {
-  r.add_reader({Mesh::kTypeName, format.extensions, [format](const fs::path& path, const ReadOptions& options) -> ValuePtr {
+  r.add_reader({Mesh::kTypeName, format.extensions,
+                [format](const fs::path& path, const ReadOptions& options, const Context& ctx) -> ValuePtr {
                   const double scale = length_scale(options, path);
                   auto mesh = std::make_shared<Mesh>(format.read(path));
-                  finish_mesh(*mesh, path, scale);
+                  finish_mesh(*mesh, path, scale, ctx);
                   return mesh;
-                }});
-  r.add_writer({Mesh::kTypeName, format.extensions, [format](const Value& value, const fs::path& path) {
+                },
+                format.sniff});
+  r.add_writer({Mesh::kTypeName, format.extensions, [format](const Value& value, const fs::path& path, const Context& ctx) {
                   const auto& mesh = dynamic_cast<const Mesh&>(value);
                   mesh.validate();
-                  warn_dropped(mesh, path, format);
+                  warn_dropped(mesh, path, format, ctx);
                   if (format.read == &read_ansys) return write_ansys_pair(mesh, path);
                   write_atomically(path, matched_extension(path, format.extensions),
                                    [&](const fs::path& tmp) { format.write(mesh, tmp); });
@@ -162,12 +218,12 @@ void add_mesh_format(Registry& r, const MeshFormat& format) {
 }  // namespace
 
 void register_io_formats(Registry& r) {
-  r.add_reader({Image::kTypeName, kVolumeExtensions, &read_image});
-  r.add_reader({Field::kTypeName, kVolumeExtensions, &read_field});
+  add_volume_readers(r, Image::kTypeName, &image_from);
+  add_volume_readers(r, Field::kTypeName, &field_from);
   r.add_writer({Image::kTypeName, kVolumeExtensions, &write_image});
   r.add_writer({Field::kTypeName, kVolumeExtensions, &write_field});
-  add_mesh_format(r, {{".vtu"}, &read_vtu, &write_vtu});
-  add_mesh_format(r, {{".vtk"}, &read_legacy_vtk, &write_legacy_vtk});
+  add_mesh_format(r, {{".vtu"}, &read_vtu, &write_vtu, true, true, &sniff_vtk_xml});
+  add_mesh_format(r, {{".vtk"}, &read_legacy_vtk, &write_legacy_vtk, true, true, &sniff_legacy_vtk});
   add_mesh_format(r, {{".node", ".elem"}, &read_ansys, nullptr, false, false});
   add_mesh_format(r, {{".inp"}, &read_abaqus, &write_abaqus, true, false});
   add_mesh_format(r, {{".feb"}, &read_febio, &write_febio, true, false});

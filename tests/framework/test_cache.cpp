@@ -2,6 +2,9 @@
 // run, verify, gc by size, clear, and size parsing/printing.
 #include "framework/cache.h"
 
+#include <nlohmann/json.hpp>
+
+#include "framework/report.h"
 #include "test_support.h"
 
 namespace mf::test {
@@ -249,6 +252,28 @@ TEST_CASE("a corrupt entry loaded for an output is reported, removed and recompu
   auto third = run_graph(g, dir / "cache");
   CHECK(count_status(third.report, NodeStatus::Cached) == 3);
   CHECK(trace().runs_of("mid") == 2);
+}
+
+TEST_CASE("a node recomputed after its entry was found corrupt is reported as ran, not cached", "[cache][recovery]") {
+  trace().reset();
+  TempDir dir;
+  auto g = write_yaml(dir, "g.yaml", kChain);
+  auto first = run_graph(g, dir / "cache");
+  REQUIRE(first.report.ok());
+  Cache cache(dir / "cache");
+  flip_last_payload_byte(cache.entry_path(record_of(first.report, "mid").key));
+  fs::remove(dir / "out/r.mfv");
+
+  auto second = run_graph(g, dir / "cache");
+  INFO(statuses(second.report));
+  REQUIRE(trace().runs_of("mid") == 2);
+  CHECK(status_of(second.report, "mid") == "ran");
+  CHECK(status_of(second.report, "src") == "cached");
+  CHECK(status_of(second.report, "leaf") == "cached");
+  const auto j = nlohmann::json::parse(report_json(second.report));
+  for (const auto& n : j.at("nodes"))
+    CHECK(n.at("status") == (n.at("id") == "mid" ? "ran" : "cached"));
+  CHECK(report_table(second.report).find("\nmid   test.count  ran      ") != std::string::npos);
 }
 
 TEST_CASE("a corrupt upstream entry needed by a changed consumer is recomputed", "[cache][recovery]") {

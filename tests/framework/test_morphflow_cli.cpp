@@ -1,5 +1,6 @@
 // tools/morphflow.cpp, driven as a child process: exit codes, reports, two processes on one cache,
 // plan/dot/nodes/cache subcommands, sweeps and plugins.
+#include <cstring>
 #include <nlohmann/json.hpp>
 
 #include "test_support.h"
@@ -399,6 +400,215 @@ TEST_CASE("info on a missing file and convert to a format that cannot hold the v
   CHECK(c.exit_code == 1);
   CHECK(c.err.find("help: ") != std::string::npos);
   CHECK_FALSE(fs::exists(dir / "p.vtu"));
+}
+
+}  // namespace mf::test
+
+// ---- files without extensions, warnings, full caches and memory that runs out ----
+
+namespace mf::test {
+
+namespace {
+
+// morphflow under a bash resource limit, e.g. "ulimit -v 1000000" (KiB of address space) or
+// "ulimit -f 16" (KiB per file; SIGXFSZ ignored, so that a write past it fails as on a full disk).
+ProcessResult run_limited(const TempDir& dir, const std::string& limit, const std::vector<std::string>& args,
+                          const std::string& name = "limited") {
+  std::vector<std::string> full{"/bin/bash", "-c", "trap '' XFSZ; " + limit + " && exec \"$0\" \"$@\"", MF_MORPHFLOW_EXE};
+  full.insert(full.end(), args.begin(), args.end());
+  const fs::path out = dir / (name + ".stdout"), err = dir / (name + ".stderr");
+  ProcessResult r;
+  r.exit_code = wait_exit(spawn(full, out, err));
+  r.out = read_file(out);
+  r.err = read_file(err);
+  return r;
+}
+
+// An address-space limit cannot be combined with AddressSanitizer's shadow memory.
+bool address_sanitizer() {
+#if defined(__SANITIZE_ADDRESS__)
+  return true;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+  return true;
+#endif
+#endif
+  return false;
+}
+
+// An image whose encoding announces `n` floats but holds none: decoding allocates them first.
+class HollowImage final : public Value {
+ public:
+  explicit HollowImage(std::uint64_t n) : n_(n) {}
+  std::string_view type_name() const override { return Image::kTypeName; }
+  Digest digest() const override { return Hasher().str("hollow").u64(n_).finish(); }
+  void encode(ByteWriter& out) const override {
+    Grid g;
+    g.encode(out);
+    out.put(n_);
+  }
+  std::string summary() const override { return "hollow image"; }
+
+ private:
+  std::uint64_t n_;
+};
+
+// A .mfv image whose header says it decodes to `raw_size` bytes, `floats` of them voxels.
+fs::path write_hollow_mfv(const fs::path& path, std::uint64_t floats, std::uint64_t raw_size) {
+  write_value(HollowImage(floats), path);
+  auto bytes = read_file(path);
+  std::memcpy(&bytes[16 + 5], &raw_size, 8);  // PackedInfo::raw_size, after the 5-byte name "image"
+  return write_file(path, bytes);
+}
+
+const char* kInvertedTetWithSet =
+    "*Node\n1, 0, 0, 0\n2, 1, 0, 0\n3, 0, 1, 0\n4, 0, 0, 1\n"
+    "*Element, type=C3D4\n1, 1, 3, 2, 4\n"
+    "*Nset, nset=base\n1, 2, 3\n";
+
+}  // namespace
+
+TEST_CASE("run --input reads a symlink whose target has no extension (git-annex, DataLad) by its content", "[cli]") {
+  TempDir dir;
+  auto make = write_yaml(dir, "make.yaml",
+                         "morphflow: 1\n"
+                         "nodes:\n  p: {type: image.phantom, params: {dims: [10, 9, 8], seed: 2}}\n"
+                         "outputs:\n  a: {from: p.image, path: a.nii.gz}\n  b: {from: p.image, path: b.nii}\n"
+                         "  c: {from: p.image, path: c.mha}\n  d: {from: p.image, path: d.mfv}\n");
+  REQUIRE(run_morphflow(dir, {"run", make.string(), "--cache", cache_arg(dir), "--quiet"}).exit_code == 0);
+  auto g = write_yaml(dir, "g.yaml",
+                      "morphflow: 1\ninputs:\n  t1: {type: image}\n"
+                      "nodes:\n  st: {type: image.stats, in: {image: t1}}\n");
+  fs::create_directories(dir / "annex");
+  std::vector<double> means;
+  for (const char* name : {"a.nii.gz", "b.nii", "c.mha", "d.mfv"}) {
+    INFO(name);
+    // As git-annex's SHA256 backend stores it: a content key without extension, under a linked name.
+    const fs::path object = dir / "annex" / (std::string("SHA256-s1--") + name[0]);
+    fs::rename(dir / name, object);
+    fs::create_symlink(object, dir / (std::string("sub-01_") + name));
+    const auto report = dir / (std::string(name) + ".json");
+    auto r = run_morphflow(dir, {"run", g.string(), "--cache", cache_arg(dir), "--quiet", "--input",
+                                 "t1=" + (dir / (std::string("sub-01_") + name)).string(), "--report", report.string()},
+                           {}, name);
+    INFO(r.err);
+    REQUIRE(r.exit_code == 0);
+    const json j = json::parse(read_file(report));
+    CHECK(j.at("inputs").at(0).at("path") == object.string());
+    means.push_back(j.at("nodes").at(0).at("scalars").at("stats.mean").at("value").get<double>());
+  }
+  CHECK(means[0] == Approx(means[1]));
+  CHECK(means[0] == Approx(means[2]));
+  CHECK(means[0] == Approx(means[3]));
+  // Content that is no known format: refused at load time.
+  write_file(dir / "annex" / "SHA256-s1--x", "neither an image nor a mesh");
+  fs::create_symlink(dir / "annex" / "SHA256-s1--x", dir / "junk.nii.gz");
+  auto junk = run_morphflow(dir, {"run", g.string(), "--cache", cache_arg(dir), "--input", "t1=" + (dir / "junk.nii.gz").string()});
+  CHECK(junk.exit_code == 2);
+  CHECK(junk.err.find("no reader for image files like 'SHA256-s1--x'") != std::string::npos);
+}
+
+TEST_CASE("info reads meshes and images without an extension by their content and names the formats otherwise", "[cli]") {
+  TempDir dir;
+  write_file(dir / "tet.inp", kInvertedTetWithSet);
+  for (const char* ext : {".vtk", ".vtu"}) {
+    INFO(ext);
+    REQUIRE(run_morphflow(dir, {"convert", (dir / "tet.inp").string(), (dir / (std::string("tet") + ext)).string()}).exit_code == 0);
+    fs::rename(dir / (std::string("tet") + ext), dir / (std::string("mesh_") + (ext + 1)));
+    auto i = run_morphflow(dir, {"info", (dir / (std::string("mesh_") + (ext + 1))).string()});
+    INFO(i.err);
+    CHECK(i.exit_code == 0);
+    CHECK(i.out.find(": mesh\n  nodes: 4\n  elements: 1 (1 tetra)\n") != std::string::npos);
+  }
+  write_file(dir / "unknown", "plain text");
+  auto u = run_morphflow(dir, {"info", (dir / "unknown").string()});
+  CHECK(u.exit_code == 1);
+  CHECK(u.err == "error: no reader for '" + (dir / "unknown").string() +
+                     "': neither its name nor its content is of a known format\n"
+                     "help: readable extensions: .mfv .nii .nii.gz .mha .mhd .vtu .vtk .node .elem .inp .feb; "
+                     "recognised by content whatever the name: .mfv, .nii/.nii.gz, .mha/.mhd, .vtu, .vtk\n");
+}
+
+TEST_CASE("convert and info print the readers' and writers' warnings as warning lines", "[cli]") {
+  TempDir dir;
+  const auto inp = write_file(dir / "tet.inp", kInvertedTetWithSet);
+  const std::string inverted = "warning: '" + inp.string() +
+                               "': 1 of 1 elements are inverted or degenerate (a corner Jacobian <= 0), the first is "
+                               "element 1 (1-based, in file order)\nhelp: check the element node order the file was "
+                               "written with; morphflow keeps the elements as they are\n";
+  auto i = run_morphflow(dir, {"info", inp.string()});
+  CHECK(i.exit_code == 0);
+  CHECK(i.err == inverted);
+  auto c = run_morphflow(dir, {"convert", inp.string(), (dir / "tet.node").string()});
+  CHECK(c.exit_code == 0);
+  CHECK(c.err == inverted + "warning: '" + (dir / "tet.node").string() +
+                     "': the mesh's node and element sets are not written (the format has no place for them)\n"
+                     "help: write a .vtu to keep them\n");
+}
+
+TEST_CASE("a run on a full cache succeeds and says in its report and on stderr what was not stored", "[cli]") {
+  TempDir dir;
+  auto g = write_yaml(dir, "g.yaml",
+                      "morphflow: 1\n"
+                      "nodes:\n  p: {type: image.phantom, params: {dims: [48, 48, 48]}}\n"
+                      "  st: {type: image.stats, in: {image: p.image}}\n");
+  REQUIRE(run_morphflow(dir, {"cache", "du", "--cache", cache_arg(dir)}).exit_code == 0);  // creates it
+  const auto report = dir / "report.json";
+  // Files of at most 16 KiB: the phantom's entry (hundreds of KiB) cannot be written, the report can.
+  auto r = run_limited(dir, "ulimit -f 16", {"run", g.string(), "--cache", cache_arg(dir), "--quiet", "--report", report.string()});
+  INFO(r.err);
+  CHECK(r.exit_code == 0);
+  const json j = json::parse(read_file(report));
+  CHECK(j.at("ok") == true);
+  std::map<std::string, json> nodes;
+  for (const auto& n : j.at("nodes")) nodes[n.at("id").get<std::string>()] = n;
+  CHECK(nodes.at("p").at("cache_write_failed") == true);
+  CHECK(nodes.at("p").at("warnings").at(0).get<std::string>().rfind("result not cached: ", 0) == 0);
+  CHECK(nodes.at("st").at("cache_write_failed") == false);
+  REQUIRE(j.at("warnings").size() >= 1);
+  const auto warning = j.at("warnings").at(0).get<std::string>();
+  CHECK(warning.rfind("1 of 2 node results were not stored in the cache " + cache_arg(dir) + " (", 0) == 0);
+  CHECK(r.err.find("warning: " + warning + "\n") != std::string::npos);
+  CHECK(cache_entry_count(dir / "cache") == 1);
+  CHECK(temp_files_under(dir / "cache").empty());
+}
+
+TEST_CASE("memory that runs out is reported with the node or file and the fix, never as std::bad_alloc", "[cli]") {
+  if (address_sanitizer()) {
+    WARN("skipped: an address-space limit cannot be combined with AddressSanitizer");
+    return;
+  }
+  TempDir dir;
+  const std::string limit = "ulimit -v 1000000";  // 1 GB of address space
+  auto g = write_yaml(dir, "g.yaml", "morphflow: 1\nnodes:\n  p: {type: image.phantom, params: {dims: [1024, 1024, 1024]}}\n");
+  auto node = run_limited(dir, limit, {"run", g.string(), "--cache", cache_arg(dir), "--quiet", "--threads", "1"}, "node");
+  CHECK(node.exit_code == 1);
+  CHECK(node.err ==
+        "error: node 'p' (image.phantom) failed: memory ran out\n"
+        "help: the node needs more memory than is free: check the sizes of its inputs and params, free memory, or run "
+        "fewer nodes at once (--threads 1)\n");
+
+  // 1.6 GB of voxels announced (within the machine's memory, beyond the limit): decoding allocates them.
+  const auto big = write_hollow_mfv(dir / "big.mfv", 400'000'000, 2'000'000'000);
+  const std::string file_help =
+      "help: the file is damaged (a header asking for a huge size) or larger than the free memory: check it with "
+      "`morphflow info`; --max-memory SIZE refuses oversized files up front with the size they ask for\n";
+  auto info = run_limited(dir, limit, {"info", big.string()}, "info");
+  CHECK(info.exit_code == 1);
+  CHECK(info.err == "error: cannot read '" + big.string() + "': memory ran out\n" + file_help);
+
+  auto gi = write_yaml(dir, "gi.yaml", "morphflow: 1\ninputs:\n  x: {type: image}\nnodes:\n  st: {type: image.stats, in: {image: x}}\n");
+  auto input = run_limited(dir, limit, {"run", gi.string(), "--cache", cache_arg(dir), "--quiet", "--input", "x=" + big.string()}, "input");
+  CHECK(input.exit_code == 1);
+  CHECK(input.err == "error: node '(inputs)' (input) failed: cannot read input 'x' (" + big.string() + "): memory ran out\n" + file_help);
+
+  auto capped = run_morphflow(dir, {"info", big.string(), "--max-memory", "1G"});
+  CHECK(capped.exit_code == 1);
+  CHECK(capped.err.rfind("error: '" + big.string() + "' (decoded image) needs 1.9 GiB of memory, more than the limit of 1.0 GiB\n", 0) == 0);
+  for (const auto& r : {node, info, input, capped}) {
+    CHECK(r.err.find("bad_alloc") == std::string::npos);
+    CHECK(r.err.find("_M_") == std::string::npos);
+  }
 }
 
 }  // namespace mf::test

@@ -168,6 +168,35 @@ TEST_CASE("the registry listing has one line per node type", "[report]") {
   CHECK(text.find("image.smooth  ") != std::string::npos);
 }
 
+TEST_CASE("a summary ends at the first sentence end, not at a period inside parentheses or an abbreviation", "[report]") {
+  CHECK(first_sentence("dI/dt = div(g grad I) (Catte et al. 1992; thesis eq. 3.5) with decay. Second sentence.") ==
+        "dI/dt = div(g grad I) (Catte et al. 1992; thesis eq. 3.5) with decay.");
+  CHECK(first_sentence("Non-local means (Buades et al. 2005). Unbiased for Rician noise.") == "Non-local means (Buades et al. 2005).");
+  CHECK(first_sentence("Estimates sigma, e.g. from the background. Then refines it.") ==
+        "Estimates sigma, e.g. from the background.");
+  CHECK(first_sentence("One sentence only.") == "One sentence only.");
+  CHECK(first_sentence("No period at all") == "No period at all");
+  CHECK(first_sentence("Version 2.5 is used. More.") == "Version 2.5 is used.");
+  CHECK(first_sentence("An unclosed (paren. Still going.") == "An unclosed (paren. Still going.");
+  CHECK(first_sentence("") == "");
+}
+
+TEST_CASE("the registry listing shows each node's whole first sentence", "[report]") {
+  Registry reg;
+  register_builtin(reg);
+  reg.add(NodeSpec<TestIn, TestOut, CountParams>("test.cited", 1)
+              .doc("Diffusion regularised by a Gaussian (Catte et al. 1992; thesis eq. 3.5) with a decaying lambda. "
+                   "The rest of the doc.")
+              .output("out", &TestOut::out, "the result")
+              .run(&count_run));
+  const auto text = describe_registry(reg);
+  const auto at = text.find("\ntest.cited ");
+  REQUIRE(at != std::string::npos);
+  const auto line = text.substr(at + 1, text.find('\n', at + 1) - at - 1);
+  CHECK_THAT(line, Catch::EndsWith(" Diffusion regularised by a Gaussian (Catte et al. 1992; thesis eq. 3.5) with a "
+                                   "decaying lambda."));
+}
+
 TEST_CASE("the registry JSON exports types, ports and params", "[report]") {
   const json j = json::parse(registry_json(test_registry()));
   CHECK(j.at("types").contains("image"));

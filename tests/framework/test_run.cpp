@@ -2,6 +2,8 @@
 // early cutoff, incremental reruns and variants that share a prefix.
 #include "framework/run.h"
 
+#include <nlohmann/json.hpp>
+
 #include "framework/report.h"
 #include "test_support.h"
 
@@ -643,6 +645,146 @@ TEST_CASE("an input file that cannot be read fails the run before any node runs"
   CHECK(report.nodes[0].error == "'" + (dir / "x.mfv").string() + "' is not a readable morphflow .mfv file: bad magic");
   CHECK(status_of(report, "a") == "skipped");
   CHECK(record_of(report, "a").note == "graph input could not be read");
+}
+
+}  // namespace mf::test
+
+// ---- warnings and resources ----
+
+namespace mf::test {
+
+namespace {
+
+// An Abaqus tetrahedron listed clockwise (inverted) with a node set, which .node files cannot hold.
+const char* kInvertedTet =
+    "*Node\n1, 0, 0, 0\n2, 1, 0, 0\n3, 0, 1, 0\n4, 0, 0, 1\n"
+    "*Element, type=C3D4\n1, 1, 3, 2, 4\n"
+    "*Nset, nset=base\n1, 2, 3\n";
+
+struct NoParams {};
+TestOut bad_alloc_run(const TestIn&, const NoParams&, const Context&) { throw std::bad_alloc(); }
+TestOut length_error_run(const TestIn&, const NoParams&, const Context&) {
+  std::vector<float> v;
+  v.resize(v.max_size() + 1);  // throws std::length_error("vector::_M_default_append")
+  return {};
+}
+
+}  // namespace
+
+TEST_CASE("results that cannot be stored in the cache are warned about per node and for the run", "[run][warnings]") {
+  trace().reset();
+  TempDir dir;
+  auto g = write_yaml(dir, "g.yaml",
+                      "morphflow: 1\nnodes:\n"
+                      "  a: {type: test.count, params: {tag: a}}\n"
+                      "  b: {type: test.count, in: {a: a.out}, params: {tag: b}}\n"
+                      "outputs:\n  r: {from: b.out, path: out/r.mfv}\n");
+  auto pipe = load_pipeline(test_registry(), g);
+  Cache cache(dir / "cache");
+  // As a read-only or full cache would: no entry and no run record can be written.
+  fs::remove_all(dir / "cache" / "objects");
+  write_file(dir / "cache" / "objects", "a file where the cache needs a folder");
+  write_file(dir / "cache" / "runs", "likewise");
+  auto report = run_pipeline(test_registry(), pipe, cache, {});
+  INFO(statuses(report));
+  CHECK(report.ok());
+  CHECK(fs::exists(dir / "out/r.mfv"));
+  for (const char* id : {"a", "b"}) {
+    const auto& r = record_of(report, id);
+    CHECK(r.cache_write_failed);
+    REQUIRE(r.warnings.size() == 1);
+    CHECK(r.warnings[0].rfind("result not cached: ", 0) == 0);
+  }
+  REQUIRE(report.warnings.size() == 2);
+  const std::string root = (dir / "cache").string();
+  CHECK(report.warnings[0].rfind("2 of 2 node results were not stored in the cache " + root + " (", 0) == 0);
+  CHECK_THAT(report.warnings[0], Catch::EndsWith("); the next run computes them again\n"
+                                                 "help: free space in the cache folder or make it writable, or pass --cache DIR"));
+  CHECK(report.warnings[1].rfind("the run record was not saved in the cache (", 0) == 0);
+
+  const auto j = nlohmann::json::parse(report_json(report));
+  CHECK(j.at("warnings") == nlohmann::json(report.warnings));
+  for (const auto& n : j.at("nodes")) {
+    CHECK(n.at("cache_write_failed") == true);
+    CHECK(n.at("warnings").size() == 1);
+  }
+  const auto table = report_table(report);
+  CHECK(table.find("\nwarning: " + report.warnings[0] + "\n") != std::string::npos);
+  CHECK(table.find("out.value=1; warning: result not cached: ") != std::string::npos);
+}
+
+TEST_CASE("a cache that stores everything gives no warnings", "[run][warnings]") {
+  trace().reset();
+  TempDir dir;
+  auto g = write_yaml(dir, "g.yaml", "morphflow: 1\nnodes:\n  a: {type: test.count, params: {tag: a}}\n");
+  auto run = run_graph(g, dir / "cache");
+  CHECK(run.report.warnings.empty());
+  CHECK(record_of(run.report, "a").warnings.empty());
+  CHECK_FALSE(record_of(run.report, "a").cache_write_failed);
+  CHECK(report_table(run.report).find("warning") == std::string::npos);
+}
+
+TEST_CASE("a graph input's reader warnings and an output writer's warnings are in the report", "[run][warnings]") {
+  TempDir dir;
+  write_file(dir / "tet.inp", kInvertedTet);
+  auto g = write_yaml(dir, "g.yaml",
+                      "morphflow: 1\ninputs:\n  m: {type: mesh, default: tet.inp}\n"
+                      "outputs:\n  o: {from: m, path: out/tet.node}\n");
+  auto run = run_graph(g, dir / "cache");
+  INFO(statuses(run.report));
+  CHECK(run.report.ok());
+  CHECK(fs::exists(dir / "out/tet.node"));
+  REQUIRE(run.report.inputs.size() == 1);
+  const auto& in = run.report.inputs[0];
+  CHECK(in.name == "m");
+  CHECK(in.path == (dir / "tet.inp").string());
+  REQUIRE(in.warnings.size() == 1);
+  CHECK(in.warnings[0] == "'" + (dir / "tet.inp").string() +
+                              "': 1 of 1 elements are inverted or degenerate (a corner Jacobian <= 0), the first is "
+                              "element 1 (1-based, in file order)\nhelp: check the element node order the file was "
+                              "written with; morphflow keeps the elements as they are");
+  REQUIRE(run.report.outputs.size() == 1);
+  CHECK(run.report.outputs[0].status == "written");
+  CHECK(run.report.outputs[0].warnings ==
+        std::vector<std::string>{"'" + (dir / "out/tet.node").string() +
+                                 "': the mesh's node and element sets are not written (the format has no place for "
+                                 "them)\nhelp: write a .vtu to keep them"});
+  const auto j = nlohmann::json::parse(report_json(run.report));
+  CHECK(j.at("inputs").at(0).at("warnings") == nlohmann::json(in.warnings));
+  CHECK(j.at("outputs").at(0).at("warnings") == nlohmann::json(run.report.outputs[0].warnings));
+  const auto table = report_table(run.report);
+  CHECK(table.find("\nwarning: input m: " + in.warnings[0] + "\n") != std::string::npos);
+  CHECK(table.find("\nwarning: output o: " + run.report.outputs[0].warnings[0] + "\n") != std::string::npos);
+}
+
+TEST_CASE("a node that runs out of memory or asks for an impossible size fails with what happened and the fix", "[run]") {
+  Registry reg;
+  register_builtin(reg);
+  reg.add(NodeSpec<TestIn, TestOut, NoParams>("test.bad_alloc", 1)
+              .doc("Test node: memory runs out.")
+              .output("out", &TestOut::out, "never produced")
+              .run(&bad_alloc_run));
+  reg.add(NodeSpec<TestIn, TestOut, NoParams>("test.length_error", 1)
+              .doc("Test node: asks for an impossible size.")
+              .output("out", &TestOut::out, "never produced")
+              .run(&length_error_run));
+  TempDir dir;
+  auto g = write_yaml(dir, "g.yaml",
+                      "morphflow: 1\nnodes:\n  oom: {type: test.bad_alloc}\n  huge: {type: test.length_error}\n");
+  auto pipe = load_pipeline(reg, g);
+  Cache cache(dir / "cache");
+  RunOptions opt;
+  opt.keep_going = true;
+  auto report = run_pipeline(reg, pipe, cache, opt);
+  const auto& oom = record_of(report, "oom");
+  CHECK(status_name(oom.status) == std::string("failed"));
+  CHECK(oom.error == "memory ran out");
+  CHECK(oom.help ==
+        "the node needs more memory than is free: check the sizes of its inputs and params, free memory, or run "
+        "fewer nodes at once (--threads 1)");
+  const auto& huge = record_of(report, "huge");
+  CHECK(huge.error == "a size was impossible (an array larger than memory can address)");
+  CHECK(huge.help == "a param or an input asks for an absurd size: check them (a damaged input file is the usual cause)");
 }
 
 }  // namespace mf::test

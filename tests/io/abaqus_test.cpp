@@ -67,8 +67,8 @@ TEST_CASE("an Abaqus round trip keeps nodes, elements and sets", "[io][abaqus]")
   TempDir dir;
   Mesh m = sample_mesh();
   m.node_sets["a set with spaces"] = {5, 6};
-  CaptureStderr err;
-  write_mesh(m, dir / "s.inp");
+  CaptureLog err;
+  write_mesh(m, dir / "s.inp", err);
   CHECK(err.text().empty());
   auto text = read_text(dir / "s.inp");
   CHECK_THAT(text, Contains("*ELEMENT, TYPE=C3D6\n2, 5, 9, 6, 8, 10, 7\n"));  // Abaqus wedge order, 1-based
@@ -112,8 +112,8 @@ TEST_CASE("a mirrored Abaqus wedge is warned about and kept as it is", "[io][aba
   TempDir dir;
   // The VTK wedge order written as if it were Abaqus order: every corner Jacobian is negative.
   write_text(dir / "w.inp", std::string(kNodes) + "*Element, type=C3D6\n1, 50, 60, 90, 80, 70, 100\n");
-  CaptureStderr err;
-  auto m = read_mesh(dir / "w.inp");
+  CaptureLog err;
+  auto m = read_mesh(dir / "w.inp", {}, err);
   CHECK_THAT(err.text(), Contains("1 of 1 elements are inverted or degenerate"));
   CHECK(cell_nodes(*m, 0) == std::vector<std::int64_t>{4, 8, 5, 7, 9, 6});
 }

@@ -188,8 +188,8 @@ TEST_CASE("writing sets and data to an ANSYS mesh warns that they are dropped", 
   TempDir dir;
   Mesh m = sample_mesh();
   m.point_data.push_back({"t", 1, std::vector<double>(m.points.size(), 1.0)});
-  CaptureStderr err;
-  write_mesh(m, dir / "d.node");
+  CaptureLog err;
+  write_mesh(m, dir / "d.node", err);
   CHECK(err.text() == "warning: '" + (dir / "d.node").string() +
                           "': the mesh's node and element sets and point data are not written (the format has no place for "
                           "them)\nhelp: write a .vtu to keep them\n");
@@ -218,8 +218,8 @@ TEST_CASE("inverted ANSYS elements are counted and warned about, not flipped", "
   TempDir dir;
   write_text(dir / "i.node", kCubeNodes);
   write_text(dir / "i.elem", elem_line({1, 4, 3, 2, 5, 8, 7, 6}, 1));  // bottom face clockwise
-  CaptureStderr err;
-  auto m = read_mesh(dir / "i.node");
+  CaptureLog err;
+  auto m = read_mesh(dir / "i.node", {}, err);
   CHECK(err.text() == "warning: '" + (dir / "i.node").string() +
                           "': 1 of 1 elements are inverted or degenerate (a corner Jacobian <= 0), the first is element 1 "
                           "(1-based, in file order)\nhelp: check the element node order the file was written with; morphflow "

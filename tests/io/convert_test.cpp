@@ -62,16 +62,16 @@ TEST_CASE("convert moves the shared face mesh between every mesh format, in mm",
   TempDir dir;
   auto face = read_mesh(shared_data() / "mesh" / "face.node");
   {
-    CaptureStderr err;
-    convert_file(io_registry(), shared_data() / "mesh" / "face.node", dir / "face.inp", 1000.0);
+    CaptureLog err;
+    convert_file(io_registry(), shared_data() / "mesh" / "face.node", dir / "face.inp", 1000.0, err);
     CHECK_THAT(err.text(), Contains("face.inp': the mesh's cell data are not written"));
   }
   convert_file(io_registry(), dir / "face.inp", dir / "face.feb");
   convert_file(io_registry(), dir / "face.feb", dir / "face.vtk");
   convert_file(io_registry(), dir / "face.vtk", dir / "face.vtu");
   {
-    CaptureStderr err;
-    convert_file(io_registry(), dir / "face.vtu", dir / "out.node");
+    CaptureLog err;
+    convert_file(io_registry(), dir / "face.vtu", dir / "out.node", 1.0, err);
     CHECK_THAT(err.text(), Contains("out.node': the mesh's node and element sets are not written"));
   }
   auto back = read_mesh(dir / "out.node");
@@ -99,7 +99,10 @@ TEST_CASE("convert names what cannot be read or written", "[io][convert][errors]
     CHECK(e.help() == "a image can be written as: .mfv .nii .nii.gz .mha .mhd");
   }
   CHECK(!fs::exists(dir / "a.vtu"));
-  CHECK_THROWS_WITH(convert_file(io_registry(), dir / "a.xyz", dir / "b.nii"), "no reader for '" + (dir / "a.xyz").string() + "'");
+  CHECK_THROWS_WITH(convert_file(io_registry(), dir / "a.xyz", dir / "b.nii"), "cannot open '" + (dir / "a.xyz").string() + "': no such file");
+  write_text(dir / "a.xyz", "neither an image nor a mesh");
+  CHECK_THROWS_WITH(convert_file(io_registry(), dir / "a.xyz", dir / "b.nii"),
+                    "no reader for '" + (dir / "a.xyz").string() + "': neither its name nor its content is of a known format");
   CHECK_THROWS_WITH(convert_file(io_registry(), dir / "a.nii", dir / "b.nii", -1.0), "scale -1 is not a positive number");
   CHECK_THROWS_WITH(convert_file(io_registry(), dir / "none.nii", dir / "b.nii"),
                     "cannot open '" + (dir / "none.nii").string() + "': no such file");

@@ -88,6 +88,16 @@ class CaptureStderr {
   std::streambuf* old_;
 };
 
+/// A context that collects what readers and writers log (their warnings), one line each.
+class CaptureLog final : public Context {
+ public:
+  void log(std::string_view message) const override { text_ += std::string(message) + "\n"; }
+  std::string text() const { return text_; }
+
+ private:
+  mutable std::string text_;
+};
+
 /// A NIfTI-1 header written field by field (the 348-byte layout of nifti1.h), so that tests can make
 /// files whose geometry VTK did not produce.
 struct NiftiHeader {

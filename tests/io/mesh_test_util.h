@@ -13,16 +13,17 @@
 
 namespace mf::test {
 
-inline std::shared_ptr<const Mesh> read_mesh(const fs::path& path, const ReadOptions& options = {}) {
+inline std::shared_ptr<const Mesh> read_mesh(const fs::path& path, const ReadOptions& options = {},
+                                             const Context& ctx = null_context()) {
   const FileReader* reader = io_registry().reader_for("mesh", path);
   REQUIRE(reader);
-  return std::dynamic_pointer_cast<const Mesh>(reader->read(path, options));
+  return std::dynamic_pointer_cast<const Mesh>(reader->read(path, options, ctx));
 }
 
-inline void write_mesh(const Mesh& mesh, const fs::path& path) {
+inline void write_mesh(const Mesh& mesh, const fs::path& path, const Context& ctx = null_context()) {
   const FileWriter* writer = io_registry().writer_for("mesh", path);
   REQUIRE(writer);
-  writer->write(mesh, path);
+  writer->write(mesh, path, ctx);
 }
 
 /// The error message of reading `path` as a mesh, or "no error".
