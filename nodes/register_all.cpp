@@ -2,6 +2,8 @@
 
 #include "framework/registry.h"
 #include "nodes/denoise/register_denoise.h"
+#include "nodes/eval/register_eval.h"
+#include "nodes/filter/register_filter.h"
 #include "nodes/image/register_image.h"
 #include "nodes/io/register_io.h"
 #include "nodes/types/register_types.h"
@@ -10,9 +12,11 @@ namespace mf {
 
 void register_builtin(Registry& registry) {
   register_types(registry);
-  register_image_nodes(registry);
   register_io_formats(registry);
+  register_image_nodes(registry);
+  register_filter_nodes(registry);
   register_denoise_nodes(registry);
+  register_eval_nodes(registry);
 }
 
 }  // namespace mf

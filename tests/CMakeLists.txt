@@ -19,6 +19,7 @@ set_target_properties(mf_wrong_abi_plugin PROPERTIES PREFIX "")
 
 mf_test_dir(test_framework framework mf_nodes mf_framework)
 mf_test_dir(test_nodes_image nodes/image mf_nodes)
+mf_test_dir(test_nodes_types nodes/types mf_nodes)
 if(TARGET test_framework)
   add_dependencies(test_framework morphflow morphflow_example mf_wrong_abi_plugin)
   target_compile_definitions(test_framework PRIVATE
@@ -26,5 +27,10 @@ if(TARGET test_framework)
     MF_EXAMPLE_PLUGIN="$<TARGET_FILE:morphflow_example>"
     MF_WRONG_ABI_PLUGIN="$<TARGET_FILE:mf_wrong_abi_plugin>")
 endif()
-mf_test_dir(test_denoise denoise mf_nodes)
+# TBB: the determinism test sets the thread count itself (the framework keeps TBB private).
+mf_test_dir(test_denoise denoise mf_nodes TBB::tbb)
 mf_test_dir(test_io io mf_nodes)
+# The layering check of nodes/CMakeLists.txt refuses an include of an undeclared domain (on generated files).
+add_test(NAME "the layering check refuses a header of an undeclared domain and names the fix"
+         COMMAND ${CMAKE_COMMAND} -DCHECK=${PROJECT_SOURCE_DIR}/nodes/check_layering.cmake
+                 -DWORK=${CMAKE_CURRENT_BINARY_DIR}/layering_check -P ${CMAKE_CURRENT_SOURCE_DIR}/nodes/layering_check.cmake)

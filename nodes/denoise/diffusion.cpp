@@ -8,10 +8,12 @@
 
 #include "nodes/denoise/aos.h"
 #include "nodes/denoise/fast_math.h"
-#include "nodes/denoise/local_stats.h"
 #include "nodes/image/gaussian.h"
+#include "nodes/image/local_stats.h"
 
 namespace mf::nodes::denoise {
+
+using image::ordered_sum;
 
 namespace {
 

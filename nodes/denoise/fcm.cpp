@@ -6,9 +6,15 @@
 #include <limits>
 #include <string>
 
-#include "nodes/denoise/local_stats.h"
+#include "nodes/image/local_stats.h"
 
 namespace mf::nodes::denoise {
+
+using image::Dims;
+using image::box_count;
+using image::box_sum;
+using image::ordered_sums;
+using image::quantile;
 
 namespace {
 constexpr int kMaxClasses = 32;

@@ -4,9 +4,12 @@
 #include <cmath>
 #include <cstdio>
 
-#include "nodes/denoise/local_stats.h"
+#include "nodes/image/local_stats.h"
 
 namespace mf::nodes::denoise {
+
+using image::box_mean;
+using image::quantile;
 
 namespace {
 

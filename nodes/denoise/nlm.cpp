@@ -4,9 +4,13 @@
 #include <cmath>
 
 #include "nodes/denoise/fast_math.h"
-#include "nodes/denoise/local_stats.h"
+#include "nodes/image/local_stats.h"
 
 namespace mf::nodes::denoise {
+
+using image::Dims;
+using image::box_count;
+using image::box_sum;
 
 namespace {
 

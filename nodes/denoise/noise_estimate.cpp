@@ -5,10 +5,16 @@
 #include <cstdio>
 #include <string>
 
-#include "nodes/denoise/local_stats.h"
 #include "nodes/image/gaussian.h"
+#include "nodes/image/local_stats.h"
 
 namespace mf::nodes::denoise {
+
+using image::box_count;
+using image::box_mean;
+using image::box_sum;
+using image::ordered_sums;
+using image::quantile;
 
 namespace {
 

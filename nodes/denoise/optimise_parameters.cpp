@@ -7,12 +7,14 @@
 #include <optional>
 
 #include "nodes/denoise/diffusion.h"
-#include "nodes/denoise/local_stats.h"
 #include "nodes/denoise/nelder_mead.h"
 #include "nodes/denoise/rician.h"
 #include "nodes/denoise/sure.h"
+#include "nodes/image/local_stats.h"
 
 namespace mf::nodes::denoise {
+
+using image::ordered_sum;
 
 namespace {
 

@@ -5,9 +5,11 @@
 #include <cstdio>
 
 #include "nodes/denoise/diffusion.h"
-#include "nodes/denoise/local_stats.h"
+#include "nodes/image/local_stats.h"
 
 namespace mf::nodes::denoise {
+
+using image::quantile;
 
 double gradient_quantile(const Image& img, double q) {
   const auto& d = img.grid.dims;

@@ -11,8 +11,6 @@
 #include "nodes/denoise/optimise_parameters.h"
 #include "nodes/denoise/perona_malik.h"
 #include "nodes/denoise/synthetic_model.h"
-#include "nodes/eval/image_similarity.h"
-#include "nodes/filter/median.h"
 
 namespace mf {
 
@@ -27,8 +25,6 @@ void register_denoise_nodes(Registry& r) {
   r.add(nodes::denoise::perona_malik_node());
   r.add(nodes::denoise::lmmse_node());
   r.add(nodes::denoise::nlm_node());
-  r.add(nodes::filter::median_node());
-  r.add(nodes::eval::image_similarity_node());
 }
 
 }  // namespace mf

@@ -1,8 +1,8 @@
-// MR denoising nodes (thesis chapter 3), their rivals, the median post-filter and image similarity.
+// MR denoising nodes (thesis chapter 3) and their rivals.
 #pragma once
 
 namespace mf {
 class Registry;
-/// Registers denoise.*, filter.median and eval.image_similarity.
+/// Registers denoise.*.
 void register_denoise_nodes(Registry& registry);
 }  // namespace mf

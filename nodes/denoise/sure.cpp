@@ -2,12 +2,14 @@
 
 #include <algorithm>
 
-#include "nodes/denoise/local_stats.h"
 #include "nodes/denoise/rician.h"
 #include "nodes/filter/median.h"
 #include "nodes/image/gaussian.h"
+#include "nodes/image/local_stats.h"
 
 namespace mf::nodes::denoise {
+
+using image::ordered_sums;
 
 namespace {
 

@@ -4,14 +4,14 @@
 #include <cmath>
 
 #include "framework/error.h"
-#include "nodes/denoise/local_stats.h"
 #include "nodes/image/gaussian.h"
+#include "nodes/image/local_stats.h"
 
 namespace mf::nodes::eval {
 
 namespace {
 
-using denoise::ordered_sums;
+using image::ordered_sums;
 
 Image windowed(const Image& in, double sigma_vox) {
   return gaussian_blur(in, {sigma_vox * in.grid.spacing[0], sigma_vox * in.grid.spacing[1], sigma_vox * in.grid.spacing[2]});

@@ -1,11 +1,11 @@
-#include "nodes/denoise/local_stats.h"
+#include "nodes/image/local_stats.h"
 
 #include <algorithm>
 #include <cmath>
 
 #include "framework/context.h"
 
-namespace mf::nodes::denoise {
+namespace mf::nodes::image {
 
 namespace {
 
@@ -124,4 +124,4 @@ float quantile(const std::vector<float>& values, double q, std::size_t max_sampl
   return s[rank];
 }
 
-}  // namespace mf::nodes::denoise
+}  // namespace mf::nodes::image

@@ -1,9 +1,10 @@
-#include "nodes/denoise/local_stats.h"
+// nodes/image/local_stats.cpp: box sums and ordered sums against brute force.
+#include "nodes/image/local_stats.h"
 
 #include <catch2/catch.hpp>
 #include <random>
 
-using namespace mf::nodes::denoise;
+using namespace mf::nodes::image;
 
 TEST_CASE("box sums equal brute-force clipped window sums in 2D and 3D", "[local_stats]") {
   std::mt19937 rng(5);

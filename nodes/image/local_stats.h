@@ -1,11 +1,12 @@
-// Neighbourhood kernels shared by the denoisers: clipped box sums and thread-count-independent reductions.
+// Kernels shared by the image, denoise and eval domains: clipped box sums, thread-count-independent
+// reductions and quantiles.
 #pragma once
 #include <array>
 #include <cstdint>
 #include <functional>
 #include <vector>
 
-namespace mf::nodes::denoise {
+namespace mf::nodes::image {
 
 using Dims = std::array<std::int64_t, 3>;
 
@@ -31,4 +32,4 @@ std::vector<double> ordered_sums(std::int64_t n, std::int64_t block, int width,
 /// strided samples so that large volumes stay cheap.
 float quantile(const std::vector<float>& values, double q, std::size_t max_samples = 1u << 20);
 
-}  // namespace mf::nodes::denoise
+}  // namespace mf::nodes::image
