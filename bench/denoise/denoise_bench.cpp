@@ -54,18 +54,15 @@ struct Options {
   int grid = 5;
   int refine = denoise::OptimiseParametersParams{}.refine_evaluations;  // --refine 0: the model's optimum
   int refine_subvolume = denoise::OptimiseParametersParams{}.refine_subvolume_vox;
-  // The diffusion schedule of aadm and oracle (node defaults unless given): --scheme, --m, --dt, --alpha, --beta.
+  // The diffusion schedule of aadm and oracle (node defaults unless given): --scheme, --m, and in mm^2 --dt,
+  // --alpha, --beta (the params dt_mm2, alpha_mm2, beta_mm2).
   denoise::AnisotropicDiffusionParams ad;
   bool small_nlm_3d = false;  // --small-nlm-3d: 7^3 search / 3^3 patch in 3D instead of the 11^3 / 5^3
 };
 
-// The optimiser diffuses with the same schedule as the AD node.
+// The optimiser diffuses with the same schedule as the AD node (its params derive from the schedule).
 void copy_schedule(const Options& o, denoise::OptimiseParametersParams& op) {
-  op.scheme = o.ad.scheme;
-  op.m = o.ad.m;
-  op.dt = o.ad.dt;
-  op.alpha = o.ad.alpha;
-  op.beta = o.ad.beta;
+  static_cast<denoise::DiffusionSchedule&>(op) = o.ad;
 }
 
 // AD -> bias correction -> median if sigma > 5: the post-optimisation half of the chain (thesis 3.3.5).
@@ -161,9 +158,9 @@ Options parse(int argc, char** argv) {
     else if (a == "--small-nlm-3d") o.small_nlm_3d = true;
     else if (a == "--scheme") o.ad.scheme = next();
     else if (a == "--m") o.ad.m = std::stoi(next());
-    else if (a == "--dt") o.ad.dt = std::stod(next());
-    else if (a == "--alpha") o.ad.alpha = std::stod(next());
-    else if (a == "--beta") o.ad.beta = std::stod(next());
+    else if (a == "--dt") o.ad.dt_mm2 = std::stod(next());
+    else if (a == "--alpha") o.ad.alpha_mm2 = std::stod(next());
+    else if (a == "--beta") o.ad.beta_mm2 = std::stod(next());
     else throw std::runtime_error("unknown option " + a);
   }
   return o;

@@ -10,10 +10,8 @@ BiasCorrectOut bias_correct_run(const BiasCorrectIn& in, const BiasCorrectParams
 
 NodeType bias_correct_node() {
   return NodeSpec<BiasCorrectIn, BiasCorrectOut, BiasCorrectParams>("denoise.bias_correct", 1)
-      .doc("Rician bias removal sqrt(max(I^2 - 2 sigma^2, 0)) (thesis eq. 3.16). The thesis writes |I^2 - 2 sigma^2|; "
-           "the clamp is used instead because where I^2 < 2 sigma^2 (air, dark tissue) the true amplitude is near 0 "
-           "and the absolute value would lift those voxels to up to sqrt(2) sigma, inventing a bright background. "
-           "noise_sigma = 0 passes the image through.")
+      .doc("Rician bias removal sqrt(max(I^2 - 2 sigma^2, 0)) (thesis eq. 3.16, clamped where the thesis takes "
+           "|.|, which would invent a bright background: docs/denoising.md); noise_sigma = 0 passes the image through.")
       .input("image", &BiasCorrectIn::image, "biased magnitude image (e.g. after diffusion)")
       .output("corrected", &BiasCorrectOut::corrected, "bias-corrected image")
       .param("noise_sigma", &BiasCorrectParams::noise_sigma, "intensity", at_least(0.0),

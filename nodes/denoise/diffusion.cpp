@@ -2,12 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <string>
 #include <vector>
 
 #include "nodes/denoise/aos.h"
 #include "nodes/denoise/fast_math.h"
+#include "nodes/denoise/format.h"
 #include "nodes/image/gaussian.h"
 #include "nodes/image/local_stats.h"
 
@@ -16,12 +16,6 @@ namespace mf::nodes::denoise {
 using image::ordered_sum;
 
 namespace {
-
-std::string fmt(double v) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.4g", v);
-  return b;
-}
 
 // Diffusivities of u = s^2 / lambda^2.
 template <int M>
@@ -156,13 +150,13 @@ Image run_scheme(const Image& in, const DiffusionSchedule& s, const Context& ctx
     c[a] = active ? static_cast<float>(0.5 / grid.spacing[a]) : 0.0f;
     w[a] = active ? static_cast<float>(1.0 / (grid.spacing[a] * grid.spacing[a])) : 0.0f;
   }
-  const bool aos = s.scheme == Scheme::aos;
+  const bool aos = s.scheme == "aos";
   const double limit = stable_time_step(grid);
-  if (!aos && s.dt > limit * (1 + 1e-9))
-    throw Error("time step dt = " + fmt(s.dt) + " mm^2 exceeds the stable limit " + fmt(limit) +
+  if (!aos && s.dt_mm2 > limit * (1 + 1e-9))
+    throw Error("time step dt_mm2 = " + fmt(s.dt_mm2) + " exceeds the stable limit " + fmt(limit) +
                     " mm^2 of the explicit scheme on this grid",
-                "use dt: 0 (the stable limit), a smaller step, or scheme: aos, which is stable for any step");
-  const double dt = s.dt > 0 ? s.dt : aos ? kAosDefaultStep : limit;
+                "use dt_mm2: 0 (the stable limit), a smaller step, or scheme: aos, which is stable for any step");
+  const double dt = s.dt_mm2 > 0 ? s.dt_mm2 : aos ? kAosDefaultStep : limit;
   const auto n = static_cast<std::int64_t>(in.data.size());
   const double mean0 =
       ordered_sum(n, 1 << 16, [&](std::int64_t lo, std::int64_t hi) {
@@ -174,10 +168,10 @@ Image run_scheme(const Image& in, const DiffusionSchedule& s, const Context& ctx
   Image cur = in, next(grid);
   std::vector<float> g(in.data.size()), smoothed, scratch;
   DiffusionStats st;
-  while (st.iterations < s.max_iterations && st.time < s.max_time * (1 - 1e-12)) {
+  while (st.iterations < s.max_iterations && st.time < s.max_time_mm2 * (1 - 1e-12)) {
     const double t = st.time;
-    const double lambda = s.alpha > 0 ? s.lambda0 * std::exp(-t / s.alpha) : s.lambda0;
-    const double sigma = s.beta > 0 ? std::max(0.0, s.sigma0_mm * (1 - t / s.beta)) : s.sigma0_mm;
+    const double lambda = s.alpha_mm2 > 0 ? s.lambda0 * std::exp(-t / s.alpha_mm2) : s.lambda0;
+    const double sigma = s.beta_mm2 > 0 ? std::max(0.0, s.sigma0_mm * (1 - t / s.beta_mm2)) : s.sigma0_mm;
     const float inv_l2 = static_cast<float>(std::min(1.0 / std::max(lambda * lambda, 1e-300), 1e30));
     if (sigma > 0) {
       smoothed.resize(in.data.size());
@@ -187,13 +181,13 @@ Image run_scheme(const Image& in, const DiffusionSchedule& s, const Context& ctx
     } else {
       conductance(cur.data.data(), g.data(), L, c, inv_l2, gf);
     }
-    const double h = std::min(dt, s.max_time - t);
+    const double h = std::min(dt, s.max_time_mm2 - t);
     const double change = aos ? aos_step_change(cur, g.data(), next, h)
                               : step(cur.data.data(), g.data(), next.data.data(), L, w, static_cast<float>(0.5 * h));
     cur.data.swap(next.data);
     st.time += h;
     ++st.iterations;
-    ctx.progress(std::min(1.0, st.time / s.max_time));
+    ctx.progress(std::min(1.0, st.time / s.max_time_mm2));
     ctx.check_cancelled();
     if (s.tolerance > 0 && change / (static_cast<double>(n) * h) < s.tolerance * mean0) {
       st.converged = true;
@@ -243,6 +237,8 @@ double diffusivity(Diffusivity kind, double s, double lambda, int m) {
 Image diffuse(const Image& in, const DiffusionSchedule& s, const Context& ctx, DiffusionStats* stats) {
   if (!(s.lambda0 > 0))
     throw Error("lambda0 = " + fmt(s.lambda0) + " is not positive", "lambda0 is a gradient threshold in intensity/mm");
+  if (s.scheme != "aos" && s.scheme != "explicit")
+    throw Error("unknown diffusion scheme '" + s.scheme + "'", "use scheme: aos or scheme: explicit");
   switch (s.diffusivity) {
     case Diffusivity::perona_malik_exp: return run_scheme(in, s, ctx, stats, PeronaMalikExp{opaque(kExpFloor)});
     case Diffusivity::perona_malik_rational: return run_scheme(in, s, ctx, stats, PeronaMalikRational{});

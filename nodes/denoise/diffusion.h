@@ -14,35 +14,34 @@ enum class Diffusivity {
   perona_malik_rational,  ///< 1 / (1 + (s/lambda)^2) (thesis eq. 3.4)
 };
 
-/// How one time step is taken.
-enum class Scheme {
-  explicit_euler,  ///< forward Euler; dt at most the stable limit (1/4 mm^2 in 2D, 1/6 in 3D at 1 mm)
-  aos,             ///< additive operator splitting (Weickert, ter Haar Romeny & Viergever 1998): semi-implicit,
-                   ///< unconditionally stable and monotone, so a few large steps cover the whole schedule
-};
-
-/// The scheme of a node's `scheme` param ("aos" | "explicit").
-inline Scheme scheme_named(const std::string& name) { return name == "explicit" ? Scheme::explicit_euler : Scheme::aos; }
-
 /// AOS's default step, mm^2: six steps reach t = 30 (lambda down to 5%), as the thesis's scheme converged
 /// "within 5 iterations" (Fig. 3.2b). Chosen on colin27 (bench/RESULTS.md: dt 1..10 compared).
 inline constexpr double kAosDefaultStep = 5.0;
 
-/// Every knob of one diffusion run. Times are in mm^2 (the diffusion equation with gradients in 1/mm), so
-/// on a 1 mm grid one unit of time is one unit of the thesis's pixel time.
+/// Every knob of one diffusion run, and the one place their defaults live: denoise.anisotropic_diffusion's
+/// params are this struct, the optimiser's derive from it (lambda0 and sigma0_mm are what it searches), and
+/// schedule_params (diffusion_spec.h) declares them once for both. Times are in mm^2 (the diffusion
+/// equation with gradients in 1/mm), so on a 1 mm grid one unit of time is one unit of the thesis's pixel
+/// time. The defaults are the measured ones (docs/denoising.md); the thesis's schedule is scheme
+/// "explicit", m 4, beta_mm2 10.
 struct DiffusionSchedule {
-  Diffusivity diffusivity = Diffusivity::weickert;
-  double lambda0 = 10.0;   ///< contrast parameter at t = 0, intensity/mm
-  double sigma0_mm = 1.0;  ///< Catte regularisation (Gaussian sd) at t = 0; 0 = none
-  double alpha = 10.0;     ///< lambda = lambda0 exp(-t/alpha) (thesis eq. 3.7); <= 0 keeps lambda constant
-  double beta = 0.0;       ///< sigma = max(0, sigma0 (1 - t/beta)) (eqs. 3.8-3.9; thesis 10); <= 0 keeps sigma0
-  int m = 1;               ///< Weickert's m: g falls off as exp(-C_m (lambda/s)^(2m)) (his advice: 4)
-  Scheme scheme = Scheme::explicit_euler;  ///< the Perona-Malik rivals' classical scheme; the AD nodes default to AOS
-  double dt = 0.0;         ///< time step, mm^2; 0 = the scheme's default (explicit: stable limit; AOS: kAosDefaultStep)
-  double max_time = 30.0;  ///< stop at this diffusion time, mm^2 (3 alpha: lambda is down to 5%)
+  double lambda0 = 10.0;     ///< contrast parameter at t = 0, intensity/mm
+  double sigma0_mm = 1.0;    ///< Catte regularisation (Gaussian sd) at t = 0; 0 = none
+  double alpha_mm2 = 10.0;   ///< lambda = lambda0 exp(-t/alpha) (thesis eq. 3.7); <= 0 keeps lambda constant
+  double beta_mm2 = 0.0;     ///< sigma = max(0, sigma0 (1 - t/beta)) (eqs. 3.8-3.9; thesis 10); <= 0 keeps sigma0
+  int m = 1;                 ///< Weickert's m: g falls off as exp(-C_m (lambda/s)^(2m)) (his advice: 4)
+  /// How one time step is taken: "aos", additive operator splitting (Weickert, ter Haar Romeny & Viergever
+  /// 1998), semi-implicit, unconditionally stable and monotone, so a few large steps cover the schedule;
+  /// or "explicit", forward Euler, dt at most the stable limit (1/4 mm^2 in 2D, 1/6 in 3D at 1 mm). A name,
+  /// as a node's choice param binds it.
+  std::string scheme = "aos";
+  double dt_mm2 = 0.0;         ///< time step; 0 = the scheme's default (explicit: stable limit; aos: kAosDefaultStep)
+  double max_time_mm2 = 30.0;  ///< stop at this diffusion time (3 alpha: lambda is down to 5%)
   int max_iterations = 2000;
-  /// Convergence: stop once the mean |dI/dt| falls below tolerance * mean |I0|; 0 = run to max_time.
+  /// Convergence: stop once the mean |dI/dt| falls below tolerance * mean |I0|; 0 = run to max_time_mm2.
   double tolerance = 1e-4;
+  /// Not a node param of the anisotropic diffusion: the Perona-Malik rival sets its own.
+  Diffusivity diffusivity = Diffusivity::weickert;
 };
 
 struct DiffusionStats {

@@ -2,10 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <limits>
 #include <string>
 
+#include "nodes/denoise/format.h"
 #include "nodes/image/local_stats.h"
 
 namespace mf::nodes::denoise {
@@ -19,12 +19,6 @@ using image::quantile;
 namespace {
 constexpr int kMaxClasses = 32;
 constexpr int kTile = 256;
-
-std::string fmt(double v) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.6g", v);
-  return b;
-}
 }  // namespace
 
 int distinct_values(const std::vector<float>& data, int limit) {
@@ -51,7 +45,7 @@ FcmResult fcm_s(const Image& image, const std::vector<double>& initial, const Fc
                 "give 2 or more prototypes, e.g. prototypes: [0, 25, 50, 100, 150], or classes: 5");
   const auto [lo_it, hi_it] = std::minmax_element(image.data.begin(), image.data.end());
   if (image.data.empty() || *lo_it == *hi_it)
-    throw Error("the image is constant (every voxel is " + fmt(image.data.empty() ? 0.0 : *lo_it) + ")",
+    throw Error("the image is constant (every voxel is " + fmt(image.data.empty() ? 0.0 : *lo_it, 6) + ")",
                 "there is nothing to classify or denoise; check that the right image is connected");
   const int distinct = distinct_values(image.data, c);
   if (distinct < c)
@@ -62,7 +56,7 @@ FcmResult fcm_s(const Image& image, const std::vector<double>& initial, const Fc
   std::sort(v.begin(), v.end());
   for (int i = 1; i < c; ++i)
     if (v[i] == v[i - 1])
-      throw Error("two initial prototypes are equal (" + fmt(v[i]) + ")", "give distinct prototypes");
+      throw Error("two initial prototypes are equal (" + fmt(v[i], 6) + ")", "give distinct prototypes");
 
   const Dims dims = image.grid.dims;
   const auto n = static_cast<std::int64_t>(image.data.size());

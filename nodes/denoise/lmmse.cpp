@@ -9,7 +9,7 @@
 namespace mf::nodes::denoise {
 
 using image::box_mean;
-using image::quantile;
+using image::histogram_mode;
 
 namespace {
 
@@ -17,24 +17,6 @@ std::vector<float> squares(const std::vector<float>& v) {
   std::vector<float> s(v.size());
   for (std::size_t i = 0; i < v.size(); ++i) s[i] = v[i] * v[i];
   return s;
-}
-
-// Mode of the values in [0, q99]: a 1000-bin histogram, then 200 finer bins over the modal bin +- 10.
-double histogram_mode(const std::vector<float>& values) {
-  double lo = 0, hi = quantile(values, 0.99);
-  if (!(hi > 0)) return 0.0;
-  for (int level = 0; level < 2; ++level) {
-    const int bins = level == 0 ? 1000 : 200;
-    const double width = (hi - lo) / bins;
-    std::vector<std::int64_t> h(static_cast<std::size_t>(bins), 0);
-    for (float v : values)
-      if (v >= lo && v < hi) ++h[std::min(bins - 1, static_cast<int>((v - lo) / width))];
-    const auto best = static_cast<int>(std::max_element(h.begin(), h.end()) - h.begin());
-    if (level == 1) return lo + (best + 0.5) * width;
-    lo = std::max(0.0, lo + (best - 10) * width);
-    hi = lo + 21 * width;
-  }
-  return 0.0;
 }
 
 }  // namespace
@@ -68,7 +50,7 @@ LmmseOut lmmse_run(const LmmseIn& in, const LmmseParams& p, const Context& ctx) 
 }
 
 NodeType lmmse_node() {
-  return NodeSpec<LmmseIn, LmmseOut, LmmseParams>("denoise.lmmse", 1)
+  return NodeSpec<LmmseIn, LmmseOut, LmmseParams>("denoise.lmmse", 2)
       .doc("LMMSE estimate of the Rician signal (Aja-Fernandez et al. 2008): A^2 = <M^2> - 2 sigma^2 + K (M^2 - <M^2>) "
            "with K = 1 - 4 sigma^2 (<M^2> - sigma^2) / (<M^4> - <M^2>^2) over (2r+1)^d windows (5x5 in the "
            "thesis). Unbiased by construction. noise_sigma = 0 estimates sigma from the mode of <M^2>.")

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "framework/node_spec.h"
+#include "nodes/denoise/diffusion.h"
 #include "nodes/types/image.h"
 #include "nodes/types/scalars.h"
 
@@ -17,7 +18,12 @@ struct OptimiseParametersIn {
   std::shared_ptr<const Image> image;  ///< optional: the real noisy image, to decide the median on (SURE)
 };
 struct OptimiseParametersOut { std::shared_ptr<const Scalars> params; };
-struct OptimiseParametersParams {
+/// The schedule it diffuses with is its base, declared by the same schedule_params as the diffusion node's,
+/// so the two cannot drift apart; lambda0 and sigma0_mm are what it searches, not params.
+struct OptimiseParametersParams : DiffusionSchedule {
+  // Declared, so that `{}` value-initialises rather than aggregate-initialises the base, which GCC 12
+  // falsely warns leaves the base's strings uninitialised (-Wmaybe-uninitialized).
+  OptimiseParametersParams() = default;
   double noise_sigma = 0.0;                       ///< Rician sd, for bias correction and the lambda range
   std::vector<double> lambda0_per_sigma{0.03, 3.0};  ///< search range of lambda0 / noise_sigma (per mm)
   std::vector<double> sigma0_range_mm{0.0, 4.0};
@@ -33,11 +39,6 @@ struct OptimiseParametersParams {
   /// model's optimum, for this many evaluations (two diffusions each); 0 = keep the model's optimum (thesis).
   int refine_evaluations = 12;
   int refine_subvolume_vox = 96;  ///< edge of that cube (a 2D image is used whole)
-  // The diffusion schedule: keep these equal to the denoise.anisotropic_diffusion node's.
-  double alpha = 10.0, beta = 0.0;
-  int m = 1;
-  std::string scheme = "aos";
-  double dt = 0.0, max_time = 30.0, tolerance = 1e-4;
 };
 
 OptimiseParametersOut optimise_parameters_run(const OptimiseParametersIn& in, const OptimiseParametersParams& p,

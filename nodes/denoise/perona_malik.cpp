@@ -56,10 +56,11 @@ PeronaMalikOut perona_malik_run(const PeronaMalikIn& in, const PeronaMalikParams
   s.diffusivity = p.function == "rational" ? Diffusivity::perona_malik_rational : Diffusivity::perona_malik_exp;
   s.lambda0 = lambda;
   s.sigma0_mm = 0;  // the original model: no regularisation, constant lambda
-  s.alpha = 0;
-  s.beta = 0;
-  s.dt = p.dt;
-  s.max_time = p.time;
+  s.alpha_mm2 = 0;
+  s.beta_mm2 = 0;
+  s.scheme = "explicit";  // the classical scheme
+  s.dt_mm2 = p.dt_mm2;
+  s.max_time_mm2 = p.time_mm2;
   s.max_iterations = 1000000;
   s.tolerance = 0;
   return {std::make_shared<Image>(diffuse(*in.image, s, ctx))};
@@ -79,8 +80,8 @@ NodeType perona_malik_node() {
       .param("gradient_quantile", &PeronaMalikParams::gradient_quantile, "", in_range(0.0, 1.0), "ADPM histogram point")
       .param("noise_sigma", &PeronaMalikParams::noise_sigma, "intensity", at_least(0.0), "noise sd for rule = adbl")
       .param("lambda_per_sigma", &PeronaMalikParams::lambda_per_sigma, "1/mm", in_range(0.0, 1e6), "ADBL factor c")
-      .param("time", &PeronaMalikParams::time, "mm^2", in_range(0.0, 1e6), "diffusion time")
-      .param("dt", &PeronaMalikParams::dt, "mm^2", at_least(0.0), "time step; 0 = the stable limit")
+      .param("time_mm2", &PeronaMalikParams::time_mm2, "mm^2", in_range(0.0, 1e6), "diffusion time")
+      .param("dt_mm2", &PeronaMalikParams::dt_mm2, "mm^2", at_least(0.0), "time step; 0 = the stable limit")
       .run(&perona_malik_run);
 }
 

@@ -17,8 +17,8 @@ struct PeronaMalikParams {
   double gradient_quantile = 0.9;    ///< ADPM: lambda at this point of the gradient-magnitude histogram
   double noise_sigma = 0.0;          ///< ADBL: lambda = lambda_per_sigma * noise_sigma
   double lambda_per_sigma = 2.0;
-  double time = 5.0;                 ///< diffusion time, mm^2
-  double dt = 0.0;
+  double time_mm2 = 5.0;             ///< diffusion time
+  double dt_mm2 = 0.0;               ///< time step; 0 = the explicit scheme's stable limit
 };
 
 PeronaMalikOut perona_malik_run(const PeronaMalikIn& in, const PeronaMalikParams& p, const Context& ctx);

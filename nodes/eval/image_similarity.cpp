@@ -6,9 +6,7 @@ namespace mf::nodes::eval {
 
 ImageSimilarityOut image_similarity_run(const ImageSimilarityIn& in, const ImageSimilarityParams& p, const Context&) {
   const Image& ref = *in.reference;
-  if (in.mask && !in.mask->grid.same_geometry(ref.grid, 1e-4))
-    throw Error("mask (" + in.mask->grid.describe() + ") is not on the reference's grid (" + ref.grid.describe() + ")",
-                "resample the mask onto the reference grid");
+  if (in.mask) require_same_grid(in.mask->grid, ref.grid, "input 'mask'", "input 'reference'");
   std::vector<std::uint8_t> mask(ref.data.size());
   for (std::size_t v = 0; v < mask.size(); ++v)
     mask[v] = in.mask ? in.mask->data[v] > 0.5f : ref.data[v] > p.mask_threshold;

@@ -27,10 +27,7 @@ Image product(const Image& a, const Image& b) {
 
 Similarity image_similarity(const Image& image, const Image& reference, const std::vector<std::uint8_t>* mask,
                             double peak, double window_sigma_vox) {
-  if (!image.grid.same_geometry(reference.grid, 1e-4))
-    throw Error("image (" + image.grid.describe() + ") and reference (" + reference.grid.describe() +
-                    ") are not on the same grid",
-                "resample one onto the other first");
+  require_same_grid(image.grid, reference.grid, "input 'image'", "input 'reference'");
   const auto n = static_cast<std::int64_t>(image.data.size());
   auto in_mask = [&](std::int64_t v) { return !mask || (*mask)[v] != 0; };
 

@@ -99,10 +99,8 @@ MedianOut median_run(const MedianIn& in, const MedianParams& p, const Context& c
 NodeType median_node() {
   return NodeSpec<MedianIn, MedianOut, MedianParams>("filter.median", 2)
       .doc("Median of the 3x3 (2D) or 3x3x3 (3D) in-image neighbourhood. With threshold > 0 it filters only when "
-           "noise_sigma > threshold and otherwise passes the image through unchanged: bind noise_sigma to the noise "
-           "estimate and set threshold: 5 for the thesis's post-processing rule (median only when sigma > 5, "
-           "to clean the edges that the diffusion leaves noisy). apply: 0 passes the image through whatever the "
-           "noise; bind it to denoise.optimise_parameters' median decision.")
+           "noise_sigma > threshold, and apply: 0 passes the image through (bind it to denoise.optimise_parameters' "
+           "median decision; the thesis's rule is in docs/denoising.md).")
       .input("image", &MedianIn::image, "image to filter")
       .output("filtered", &MedianOut::filtered, "median-filtered (or unchanged) image")
       .param("threshold", &MedianParams::threshold, "intensity", any_value(), "noise level above which to filter; <= 0 = always")

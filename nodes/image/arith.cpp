@@ -8,10 +8,7 @@ namespace mf::nodes::image {
 
 ArithOut arith_run(const ArithIn& in, const ArithParams& p, const Context&) {
   const Image& a = *in.a;
-  if (in.b && !in.b->grid.same_geometry(a.grid, 1e-4))
-    throw Error("inputs 'a' (" + a.grid.describe() + ") and 'b' (" + in.b->grid.describe() +
-                    ") are on different grids",
-                "resample one image onto the other's grid first");
+  if (in.b) require_same_grid(in.b->grid, a.grid, "input 'b'", "input 'a'");
   auto out = std::make_shared<Image>(a.grid);
   const float c = static_cast<float>(p.constant);
   const float* pb = in.b ? in.b->data.data() : nullptr;

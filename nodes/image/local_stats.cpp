@@ -124,4 +124,21 @@ float quantile(const std::vector<float>& values, double q, std::size_t max_sampl
   return s[rank];
 }
 
+double histogram_mode(const std::vector<float>& values) {
+  double lo = 0, hi = quantile(values, 0.99);
+  if (!(hi > 0)) return 0.0;
+  for (int level = 0; level < 2; ++level) {
+    const int bins = level == 0 ? 1000 : 200;
+    const double width = (hi - lo) / bins;
+    std::vector<std::int64_t> h(static_cast<std::size_t>(bins), 0);
+    for (float v : values)
+      if (v > lo && v < hi) ++h[std::min(bins - 1, static_cast<int>((v - lo) / width))];
+    const auto best = static_cast<int>(std::max_element(h.begin(), h.end()) - h.begin());
+    if (level == 1) return lo + (best + 0.5) * width;
+    lo = std::max(0.0, lo + (best - 10) * width);
+    hi = lo + 21 * width;
+  }
+  return 0.0;
+}
+
 }  // namespace mf::nodes::image

@@ -1,5 +1,5 @@
 // Kernels shared by the image, denoise and eval domains: clipped box sums, thread-count-independent
-// reductions and quantiles.
+// reductions, and robust value statistics (quantile, histogram mode).
 #pragma once
 #include <array>
 #include <cstdint>
@@ -31,5 +31,10 @@ std::vector<double> ordered_sums(std::int64_t n, std::int64_t block, int width,
 /// Value at quantile q in [0, 1] (nearest rank) of `values`, taken on at most `max_samples` evenly
 /// strided samples so that large volumes stay cheap.
 float quantile(const std::vector<float>& values, double q, std::size_t max_samples = 1u << 20);
+
+/// Mode of the values in (0, q99): a 1000-bin histogram, then 200 finer bins over the modal bin +- 10 bins;
+/// 0 when q99 is not positive. Exact zeros are left out: in a magnitude image (or a map of its local
+/// moments) they are a zero-filled or masked background, never noise, and would otherwise be the mode.
+double histogram_mode(const std::vector<float>& values);
 
 }  // namespace mf::nodes::image

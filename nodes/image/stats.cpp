@@ -7,9 +7,7 @@ namespace mf::nodes::image {
 
 StatsOut stats_run(const StatsIn& in, const StatsParams&, const Context&) {
   const Image& img = *in.image;
-  if (in.mask && !in.mask->grid.same_geometry(img.grid, 1e-4))
-    throw Error("mask (" + in.mask->grid.describe() + ") is not on the image's grid (" + img.grid.describe() + ")",
-                "resample the mask onto the image grid");
+  if (in.mask) require_same_grid(in.mask->grid, img.grid, "input 'mask'", "input 'image'");
   double sum = 0, sum2 = 0, lo = std::numeric_limits<double>::infinity(), hi = -lo;
   std::int64_t n = 0;
   for (std::size_t v = 0; v < img.data.size(); ++v) {

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <sstream>
 
+#include "framework/error.h"
+
 namespace mf {
 
 std::array<double, 3> Grid::to_world(const std::array<double, 3>& ijk) const {
@@ -59,6 +61,33 @@ std::string Grid::describe() const {
   s << dims[0] << "x" << dims[1] << "x" << dims[2] << " @ " << spacing[0] << "x" << spacing[1] << "x"
     << spacing[2] << " mm";
   return s.str();
+}
+
+namespace {
+
+// Which part of two different grids differs: describe() shows dims and spacing, so origins are given.
+std::string what_differs(const Grid& a, const Grid& b, double tolerance) {
+  if (a.dims != b.dims) return "the dims differ";
+  Grid t = a;
+  t.spacing = b.spacing;
+  if (!t.same_geometry(a, tolerance)) return "the spacings differ";
+  t.origin = b.origin;
+  if (t.same_geometry(a, tolerance)) return "the directions differ";
+  std::ostringstream s;
+  s << "the origins differ (" << a.origin[0] << ", " << a.origin[1] << ", " << a.origin[2] << " vs " << b.origin[0]
+    << ", " << b.origin[1] << ", " << b.origin[2] << " mm)";
+  return s.str();
+}
+
+}  // namespace
+
+void require_same_grid(const Grid& a, const Grid& b, std::string_view what_a, std::string_view what_b) {
+  constexpr double kTolerance = 1e-4;
+  if (a.same_geometry(b, kTolerance)) return;
+  const std::string na(what_a), nb(what_b);
+  throw Error(na + " (" + a.describe() + ") is not on the grid of " + nb + " (" + b.describe() + "): " +
+                  what_differs(a, b, kTolerance),
+              "resample " + na + " onto the grid of " + nb + ", or connect inputs that share one grid");
 }
 
 }  // namespace mf

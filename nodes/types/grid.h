@@ -3,6 +3,7 @@
 #include <array>
 #include <cstdint>
 #include <string>
+#include <string_view>
 
 #include "framework/bytes.h"
 #include "framework/digest.h"
@@ -30,5 +31,10 @@ struct Grid {
   /// "181x217x181 @ 1x1x1 mm"
   std::string describe() const;
 };
+
+/// Throws unless `a` and `b` have the same geometry to 1e-4 (mm, and direction cosines): the one check of
+/// inputs that must share a grid. `what_a` and `what_b` name them in the message, e.g. "input 'mask'";
+/// the help asks to resample `a` onto `b`'s grid.
+void require_same_grid(const Grid& a, const Grid& b, std::string_view what_a, std::string_view what_b);
 
 }  // namespace mf

@@ -70,7 +70,7 @@ TEST_CASE("anisotropic diffusion reduces the mse of a noisy phantom in 2D and 3D
       p.lambda0 = 10;
       p.sigma0_mm = 1;
       p.m = 4;  // the thesis's schedule (m 4, beta 10), for which this lambda0 suits sigma 10
-      p.beta = 10;
+      p.beta_mm2 = 10;
       p.scheme = scheme;
       const auto out = anisotropic_diffusion_run({std::make_shared<Image>(noisy)}, p, null_context()).denoised;
       const Image corrected = bias_correct(*out, 10);
@@ -97,9 +97,9 @@ TEST_CASE("anisotropic diffusion keeps a step edge sharper than a gaussian of th
     p.lambda0 = 8;
     p.sigma0_mm = 1;
     p.scheme = scheme;
-    p.dt = 1;
-    p.max_time = 4;  // a moderate smoothing that a Gaussian inside the test's window can match
-    if (p.scheme == "explicit") p.dt = 0;
+    p.dt_mm2 = 1;
+    p.max_time_mm2 = 4;  // a moderate smoothing that a Gaussian inside the test's window can match
+    if (p.scheme == "explicit") p.dt_mm2 = 0;
     const Image ad = *anisotropic_diffusion_run({std::make_shared<Image>(noisy)}, p, null_context()).denoised;
     const double target = flat_sd(ad, clean);
     REQUIRE(target < 0.5 * flat_sd(noisy, clean));
@@ -131,10 +131,11 @@ TEST_CASE("the explicit scheme at the stable step never leaves the input range",
   const Image noisy = add_rician_noise(test::class_phantom(20, true, 60, 120, 200), 20, 3);
   const auto [lo, hi] = std::minmax_element(noisy.data.begin(), noisy.data.end());
   DiffusionSchedule s;
+  s.scheme = "explicit";
   s.lambda0 = 30;
   s.sigma0_mm = 0;  // no regularisation: the hardest case for the maximum principle
   s.tolerance = 0;
-  s.max_time = 5;
+  s.max_time_mm2 = 5;
   const Image out = diffuse(noisy, s, null_context());
   const auto [olo, ohi] = std::minmax_element(out.data.begin(), out.data.end());
   CHECK(*olo >= *lo - 1e-3f);
@@ -149,12 +150,12 @@ TEST_CASE("the aos scheme never leaves the input range, even at steps 60 times t
     const auto [lo, hi] = std::minmax_element(noisy.data.begin(), noisy.data.end());
     for (double dt : {1.0, 10.0}) {
       DiffusionSchedule s;
-      s.scheme = Scheme::aos;
+      s.scheme = "aos";
       s.lambda0 = 30;
       s.sigma0_mm = 0;
       s.tolerance = 0;
-      s.dt = dt;
-      s.max_time = 20;
+      s.dt_mm2 = dt;
+      s.max_time_mm2 = 20;
       const Image out = diffuse(noisy, s, null_context());
       const auto [olo, ohi] = std::minmax_element(out.data.begin(), out.data.end());
       INFO("3D " << three_d << " dt " << dt);
@@ -168,15 +169,16 @@ TEST_CASE("the aos scheme never leaves the input range, even at steps 60 times t
 TEST_CASE("aos at a small step follows the explicit scheme", "[diffusion]") {
   const Image noisy = add_rician_noise(test::class_phantom(20, true, 60, 120, 200), 10, 5);
   DiffusionSchedule s;
+  s.scheme = "explicit";
   s.lambda0 = 10;
   s.m = 4;
   s.tolerance = 0;
-  s.max_time = 2;
-  s.dt = 0.02;
+  s.max_time_mm2 = 2;
+  s.dt_mm2 = 0.02;
   const Image ex = diffuse(noisy, s, null_context());
-  s.scheme = Scheme::aos;
+  s.scheme = "aos";
   const Image aos = diffuse(noisy, s, null_context());
-  s.dt = 1;
+  s.dt_mm2 = 1;
   const Image coarse = diffuse(noisy, s, null_context());
   const double change = test::mse(ex, noisy), gap = test::mse(aos, ex), coarse_gap = test::mse(coarse, ex);
   INFO("mse explicit-noisy " << change << ", aos(0.02)-explicit " << gap << ", aos(1)-explicit " << coarse_gap);
@@ -187,7 +189,7 @@ TEST_CASE("aos at a small step follows the explicit scheme", "[diffusion]") {
 
 TEST_CASE("diffusion conserves the mean (no flux across the border)", "[diffusion]") {
   for (bool three_d : {false, true})
-    for (Scheme scheme : {Scheme::explicit_euler, Scheme::aos}) {
+    for (const char* scheme : {"explicit", "aos"}) {
       const Image noisy = add_rician_noise(test::class_phantom(three_d ? 20 : 32, three_d, 60, 120, 200), 15, 6);
       DiffusionSchedule s;
       s.lambda0 = 20;
@@ -195,16 +197,17 @@ TEST_CASE("diffusion conserves the mean (no flux across the border)", "[diffusio
       const Image out = diffuse(noisy, s, null_context());
       double a = 0, b = 0;
       for (std::size_t v = 0; v < out.data.size(); ++v) a += noisy.data[v], b += out.data[v];
-      INFO("3D " << three_d << " aos " << (scheme == Scheme::aos));
+      INFO("3D " << three_d << " " << scheme);
       CHECK(b == Approx(a).epsilon(1e-5));
     }
 }
 
-TEST_CASE("diffusion stops at convergence before max_time", "[diffusion]") {
+TEST_CASE("diffusion stops at convergence before max_time_mm2", "[diffusion]") {
   const Image noisy = add_rician_noise(test::class_phantom(32, false, 60, 120, 200), 10, 6);
   DiffusionSchedule s;
+  s.scheme = "explicit";
   s.lambda0 = 10;
-  s.max_time = 1000;
+  s.max_time_mm2 = 1000;
   s.max_iterations = 100000;
   DiffusionStats st;
   diffuse(noisy, s, null_context(), &st);
@@ -215,16 +218,28 @@ TEST_CASE("diffusion stops at convergence before max_time", "[diffusion]") {
 TEST_CASE("a time step above the stable limit is refused by the explicit scheme", "[diffusion][errors]") {
   AnisotropicDiffusionParams p;
   p.scheme = "explicit";
-  p.dt = 0.3;
+  p.dt_mm2 = 0.3;
   auto img = std::make_shared<Image>(test::grid_of(8, 8, 1));
   try {
     anisotropic_diffusion_run({img}, p, null_context());
     FAIL("no error");
   } catch (const Error& e) {
     CHECK(std::string(e.what()) ==
-          "time step dt = 0.3 mm^2 exceeds the stable limit 0.25 mm^2 of the explicit scheme on this grid");
-    CHECK(e.help() == "use dt: 0 (the stable limit), a smaller step, or scheme: aos, which is stable for any step");
+          "time step dt_mm2 = 0.3 exceeds the stable limit 0.25 mm^2 of the explicit scheme on this grid");
+    CHECK(e.help() == "use dt_mm2: 0 (the stable limit), a smaller step, or scheme: aos, which is stable for any step");
   }
   p.scheme = "aos";
   CHECK_NOTHROW(anisotropic_diffusion_run({img}, p, null_context()));
+}
+
+TEST_CASE("the diffusion kernel refuses a scheme it does not know", "[diffusion][errors]") {
+  DiffusionSchedule s;
+  s.scheme = "AOS";
+  try {
+    diffuse(Image(test::grid_of(8, 8, 1)), s, null_context());
+    FAIL("no error");
+  } catch (const Error& e) {
+    CHECK(std::string(e.what()) == "unknown diffusion scheme 'AOS'");
+    CHECK(e.help() == "use scheme: aos or scheme: explicit");
+  }
 }

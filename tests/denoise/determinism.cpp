@@ -26,9 +26,10 @@ Outputs run_all(int threads) {
   const Image noisy = add_rician_noise(test::class_phantom(28, true, 60, 120, 200), 12, 9);
   Outputs o;
   DiffusionSchedule s;
+  s.scheme = "explicit";
   s.lambda0 = 5;
   o.diffused = diffuse(noisy, s, null_context()).data;
-  s.scheme = Scheme::aos;
+  s.scheme = "aos";
   o.diffused_aos = diffuse(noisy, s, null_context()).data;
   const FcmResult f = fcm_s(noisy, spread_prototypes(noisy, 4), {}, null_context());
   o.labels = f.labels.data;

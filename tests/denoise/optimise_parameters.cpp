@@ -1,10 +1,13 @@
 #include "nodes/denoise/optimise_parameters.h"
 
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <mutex>
 
+#include "nodes/denoise/anisotropic_diffusion.h"
 #include "nodes/denoise/diffusion.h"
+#include "nodes/denoise/model_search.h"
 #include "nodes/denoise/nelder_mead.h"
 #include "nodes/denoise/rician.h"
 #include "nodes/denoise/sure.h"
@@ -56,7 +59,7 @@ TEST_CASE("the optimiser finds the known optimum of a synthetic case", "[optimis
   for (int i = 0; i <= 24; ++i)
     for (int j = 0; j <= 12; ++j) {
       DiffusionSchedule s;
-      s.scheme = Scheme::aos;  // the optimiser's default
+      s.scheme = "aos";  // the optimiser's default
       s.lambda0 = sigma * 0.03 * std::pow(100.0, i / 24.0);  // the optimiser's default search range
       s.sigma0_mm = 4.0 * j / 12;
       best = std::min(best, test::mse(bias_correct(diffuse(noisy, s, null_context()), sigma), truth));
@@ -70,7 +73,7 @@ TEST_CASE("the optimiser finds the known optimum of a synthetic case", "[optimis
   CHECK(*out->get("improved") == 1);
   // The reported MSE is the MSE of the reported parameters.
   DiffusionSchedule s;
-  s.scheme = Scheme::aos;
+  s.scheme = "aos";
   s.lambda0 = *out->get("lambda0");
   s.sigma0_mm = *out->get("sigma0");
   CHECK(test::mse(bias_correct(diffuse(noisy, s, null_context()), sigma), truth) == Approx(*out->get("mse")).epsilon(1e-6));
@@ -88,7 +91,7 @@ TEST_CASE("with median_threshold the optimiser scores the median-filtered chain 
   const auto out = optimise_parameters_run({std::make_shared<Image>(noisy), std::make_shared<Image>(truth), nullptr}, p,
                                            null_context()).params;
   DiffusionSchedule s;
-  s.scheme = Scheme::aos;
+  s.scheme = "aos";
   s.lambda0 = *out->get("lambda0");
   s.sigma0_mm = *out->get("sigma0");
   const Image chain = nodes::filter::median3(bias_correct(diffuse(noisy, s, null_context()), sigma));
@@ -119,7 +122,7 @@ TEST_CASE("when the median cannot beat no filtering, the optimiser scores the di
   CHECK(said);
   // The reported MSE is that of the diffusion alone at the reported parameters.
   DiffusionSchedule s;
-  s.scheme = Scheme::aos;
+  s.scheme = "aos";
   s.lambda0 = *out->get("lambda0");
   s.sigma0_mm = *out->get("sigma0");
   CHECK(test::mse(bias_correct(diffuse(*noisy, s, null_context()), sigma), truth) ==
@@ -189,7 +192,7 @@ TEST_CASE("given the real image, the optimiser keeps the median only where SURE 
     auto image = std::make_shared<Image>(add_rician_noise(real, sigma, 42));
     const auto out = optimise_parameters_run({model, truth, image}, p, null_context()).params;
     DiffusionSchedule s;
-    s.scheme = Scheme::aos;
+    s.scheme = "aos";
     s.lambda0 = *out->get("lambda0");
     s.sigma0_mm = *out->get("sigma0");
     const Image d = bias_correct(diffuse(*image, s, null_context()), sigma);
@@ -232,7 +235,7 @@ namespace {
 // The chain's true MSE on `real` from `image` with the optimiser's parameters (no median: threshold 0).
 double chain_mse(const Scalars& params, const Image& image, const Image& real, double sigma) {
   DiffusionSchedule s;
-  s.scheme = Scheme::aos;
+  s.scheme = "aos";
   s.lambda0 = *params.get("lambda0");
   s.sigma0_mm = *params.get("sigma0");
   return test::mse(diffusion_chain(image, s, sigma, false, null_context()), real);
@@ -303,8 +306,48 @@ TEST_CASE("the real image must share the pseudo ground truth's grid", "[optimise
     optimise_parameters_run({truth, truth, image}, p, null_context());
     FAIL("no error");
   } catch (const Error& e) {
-    CHECK(std::string(e.what()).rfind("the real image (", 0) == 0);
-    CHECK(std::string(e.what()).find("are not on the same grid") != std::string::npos);
-    CHECK(e.help() == "connect the image the pseudo ground truth was classified from");
+    CHECK(std::string(e.what()) ==
+          "input 'image' (20x20x1 @ 1x1x1 mm) is not on the grid of input 'truth' (16x16x1 @ 1x1x1 mm): the dims differ");
+    CHECK(e.help() == "resample input 'image' onto the grid of input 'truth', or connect inputs that share one grid");
   }
+}
+
+TEST_CASE("the optimiser's search diffuses with its schedule params at the searched point", "[optimise]") {
+  OptimiseParametersParams p;
+  p.noise_sigma = 10;
+  p.scheme = "explicit";
+  p.m = 4;
+  p.beta_mm2 = 10;
+  p.max_iterations = 7;
+  const Image img = test::class_phantom(8, false, 60, 120, 200);
+  const ModelSearch search(img, img, p, null_context());
+  const DiffusionSchedule s = search.schedule_at({std::log(0.5), 1.5});
+  CHECK(s.lambda0 == Approx(5.0));
+  CHECK(s.sigma0_mm == 1.5);
+  CHECK(s.scheme == "explicit");
+  CHECK(s.m == 4);
+  CHECK(s.beta_mm2 == 10);
+  CHECK(s.max_iterations == 7);
+  CHECK(search.lower == std::vector<double>{std::log(0.03), 0.0});
+  CHECK(search.upper == std::vector<double>{std::log(3.0), 4.0});
+}
+
+TEST_CASE("the optimiser and the diffusion node declare the same schedule params", "[optimise]") {
+  const NodeType ad = anisotropic_diffusion_node(), opt = optimise_parameters_node();
+  std::vector<std::string> names;
+  for (const ParamSpec& a : ad.params) {
+    if (a.name == "lambda0" || a.name == "sigma0_mm") continue;  // what the optimiser searches
+    names.push_back(a.name);
+    const auto o = std::find_if(opt.params.begin(), opt.params.end(), [&](const ParamSpec& q) { return q.name == a.name; });
+    REQUIRE(o != opt.params.end());
+    INFO(a.name);
+    CHECK(o->default_value == a.default_value);
+    CHECK(o->unit == a.unit);
+    CHECK(o->range.min == a.range.min);
+    CHECK(o->range.max == a.range.max);
+    CHECK(o->choices == a.choices);
+    CHECK(o->doc == a.doc);
+  }
+  CHECK(names == std::vector<std::string>{"alpha_mm2", "beta_mm2", "m", "scheme", "dt_mm2", "max_time_mm2",
+                                          "max_iterations", "tolerance"});
 }

@@ -1,4 +1,5 @@
 #include <catch2/catch.hpp>
+#include <algorithm>
 #include <cmath>
 
 #include "nodes/denoise/gaussian.h"
@@ -90,6 +91,15 @@ TEST_CASE("nlm and lmmse work on 3D volumes and leave a constant volume unchange
 TEST_CASE("the lmmse noise estimate is close to sigma on a background-dominated image", "[rivals]") {
   const Image clean = test::class_phantom(96, false, 100, 160, 220);
   CHECK(lmmse_noise_estimate(add_rician_noise(clean, 10, 6), 2) == Approx(10).epsilon(0.08));
+}
+
+TEST_CASE("the lmmse noise estimate leaves a zero-filled background out", "[rivals]") {
+  // The noisy image of the test above beside as many voxels of exact zeros (a masked image's background):
+  // with the zeros in the histogram they would be its mode, and sigma would come out near 0.
+  const Image noisy = add_rician_noise(test::class_phantom(96, false, 100, 160, 220), 10, 6);
+  Image padded(test::grid_of(96, 192, 1));
+  std::copy(noisy.data.begin(), noisy.data.end(), padded.data.begin());
+  CHECK(lmmse_noise_estimate(padded, 2) == Approx(10).epsilon(0.08));
 }
 
 TEST_CASE("the adpm threshold is the 90% point of the gradient magnitude histogram", "[rivals]") {

@@ -67,8 +67,9 @@ TEST_CASE("images on different grids are refused naming both grids", "[arith]") 
     apply("add", a, b);
     FAIL("added images on different grids");
   } catch (const Error& e) {
-    CHECK(std::string(e.what()) == "inputs 'a' (2x2x2 @ 1x1x1 mm) and 'b' (2x2x1 @ 1x1x1 mm) are on different grids");
-    CHECK(e.help() == "resample one image onto the other's grid first");
+    CHECK(std::string(e.what()) ==
+          "input 'b' (2x2x1 @ 1x1x1 mm) is not on the grid of input 'a' (2x2x2 @ 1x1x1 mm): the dims differ");
+    CHECK(e.help() == "resample input 'b' onto the grid of input 'a', or connect inputs that share one grid");
   }
   auto shifted = image_of(std::vector<float>(8, 1), {2, 2, 2});
   shifted->grid.origin = {0, 0, 0.5};

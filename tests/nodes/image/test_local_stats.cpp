@@ -1,7 +1,8 @@
-// nodes/image/local_stats.cpp: box sums and ordered sums against brute force.
+// nodes/image/local_stats.cpp: box sums, ordered sums and the histogram mode against brute force and known answers.
 #include "nodes/image/local_stats.h"
 
 #include <catch2/catch.hpp>
+#include <cmath>
 #include <random>
 
 using namespace mf::nodes::image;
@@ -45,4 +46,29 @@ TEST_CASE("ordered sums do not depend on how the work is split", "[local_stats]"
   };
   const double a = ordered_sum(static_cast<std::int64_t>(v.size()), 1000, body);
   for (int rep = 0; rep < 5; ++rep) CHECK(ordered_sum(static_cast<std::int64_t>(v.size()), 1000, body) == a);
+}
+
+namespace {
+
+// Evenly spaced quantiles of the Laplace distribution with its mode at 30 and scale 1: a sharp peak.
+std::vector<float> laplace(std::size_t n) {
+  std::vector<float> v(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const double u = (i + 0.5) / n;
+    v[i] = static_cast<float>(u < 0.5 ? 30 + std::log(2 * u) : 30 - std::log(2 * (1 - u)));
+  }
+  return v;
+}
+
+}  // namespace
+
+TEST_CASE("the histogram mode finds the peak of a distribution", "[local_stats]") {
+  CHECK(histogram_mode(laplace(200000)) == Approx(30).margin(0.02));
+}
+
+TEST_CASE("exact zeros, a zero-filled background, are left out of the histogram mode", "[local_stats]") {
+  std::vector<float> v = laplace(200000);
+  v.resize(500000, 0.0f);
+  CHECK(histogram_mode(v) == Approx(30).margin(0.02));
+  CHECK(histogram_mode(std::vector<float>(100, 0.0f)) == 0.0);
 }

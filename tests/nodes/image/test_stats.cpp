@@ -72,8 +72,9 @@ TEST_CASE("a mask on another grid is refused naming both grids", "[stats]") {
     stats_run({ramp(4), image_of({1, 1}, {2, 1, 1})}, {}, null_context());
     FAIL("used a mask on another grid");
   } catch (const Error& e) {
-    CHECK(std::string(e.what()) == "mask (2x1x1 @ 1x1x1 mm) is not on the image's grid (4x1x1 @ 1x1x1 mm)");
-    CHECK(e.help() == "resample the mask onto the image grid");
+    CHECK(std::string(e.what()) ==
+          "input 'mask' (2x1x1 @ 1x1x1 mm) is not on the grid of input 'image' (4x1x1 @ 1x1x1 mm): the dims differ");
+    CHECK(e.help() == "resample input 'mask' onto the grid of input 'image', or connect inputs that share one grid");
   }
 }
 
