@@ -1,8 +1,9 @@
 # Layering check of one node domain (cmake -P, run by nodes/CMakeLists.txt before the domain compiles):
 #   -DDOMAIN=eval -DALLOWED=types,image -DFILES=a.cpp,b.h -DROOT=<project root> [-DSTAMP=<file to touch>]
 # A quoted include must be "framework/..." or "nodes/<DOMAIN or an ALLOWED domain>/...": a header of an
-# undeclared domain, the umbrella nodes/register_all.h, tools/, tests/ or a path with ".." fail. Angle
-# includes are libraries, which the targets' link lines already keep private (VTK only in io).
+# undeclared domain, the umbrella nodes/register_all.h, tools/, tests/ or a path with ".." fail, and so
+# does <nodes/...> of an undeclared domain. Other angle includes are libraries, which the targets' link
+# lines already keep private (VTK's headers are found only by io).
 cmake_minimum_required(VERSION 3.25)
 string(REPLACE "," ";" files "${FILES}")
 string(REPLACE "," ";" allowed "${ALLOWED}")
@@ -10,12 +11,15 @@ set(bad 0)
 foreach(file IN LISTS files)
   file(RELATIVE_PATH shown "${ROOT}" "${file}")
   # Only the include lines: whole C++ lines would not survive as CMake list elements (brackets).
-  file(STRINGS "${file}" includes REGEX "^[ \t]*#[ \t]*include[ \t]*\"")
+  file(STRINGS "${file}" includes REGEX "^[ \t]*#[ \t]*include[ \t]*[\"<]")
   if(includes)
     file(READ "${file}" text)
   endif()
   foreach(line IN LISTS includes)
-    string(REGEX REPLACE "^[ \t]*#[ \t]*include[ \t]*\"([^\"]*)\".*$" "\\1" header "${line}")
+    string(REGEX REPLACE "^[ \t]*#[ \t]*include[ \t]*[\"<]([^\">]*)[\">].*$" "\\1" header "${line}")
+    if(line MATCHES "^[ \t]*#[ \t]*include[ \t]*<" AND NOT header MATCHES "^nodes/")
+      continue()  # a library
+    endif()
     set(why "")
     if(header MATCHES "\\.\\.")
       set(why "climbs out of its folder with '..'")

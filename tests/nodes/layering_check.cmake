@@ -4,10 +4,11 @@
 file(REMOVE_RECURSE "${WORK}")
 file(WRITE "${WORK}/nodes/eval/wrong.cpp"
      "#include \"nodes/eval/wrong.h\"\n\n#include <vector>\n\n#include \"framework/error.h\"\n"
-     "#include \"nodes/denoise/local_stats.h\"\n  #  include \"nodes/register_all.h\"\n#include \"../denoise/x.h\"\n")
+     "#include \"nodes/denoise/local_stats.h\"\n  #  include \"nodes/register_all.h\"\n#include \"../denoise/x.h\"\n"
+     "#include <nodes/io/nifti.h>\n")
 file(WRITE "${WORK}/nodes/eval/fine.cpp"
      "#include \"nodes/eval/fine.h\"\n#include \"framework/context.h\"\n#include \"nodes/image/local_stats.h\"\n"
-     "#include \"nodes/types/image.h\"\n")
+     "#include \"nodes/types/image.h\"\n#include <vector>\n#include <nodes/image/gaussian.h>\n")
 
 function(check files expect_failure expected)
   execute_process(COMMAND ${CMAKE_COMMAND} -DDOMAIN=eval -DALLOWED=types,image "-DFILES=${files}" -DROOT=${WORK}
@@ -32,8 +33,9 @@ error: nodes/eval/wrong.cpp:7: includes \"nodes/register_all.h\", but a node dom
 and the nodes/ domains it declares\n\
 help: declare what eval needs in nodes/CMakeLists.txt (mf_domain(eval DEPS ...))\n\
 error: nodes/eval/wrong.cpp:8: includes \"../denoise/x.h\", climbs out of its folder with '..'\n\
-help: include it from the project root, e.g. \"nodes/eval/x.h\"\n")
-check("${WORK}/nodes/eval/wrong.cpp" TRUE "nodes/eval: 3 include(s) break the layering")
+help: include it from the project root, e.g. \"nodes/eval/x.h\"\n\
+error: nodes/eval/wrong.cpp:9: includes \"nodes/io/nifti.h\", but eval does not depend on io\n")
+check("${WORK}/nodes/eval/wrong.cpp" TRUE "nodes/eval: 4 include(s) break the layering")
 if(EXISTS "${WORK}/eval.ok")
   message(FATAL_ERROR "a refused domain got its stamp")
 endif()
