@@ -4,14 +4,14 @@
 #include <cmath>
 
 #include "framework/error.h"
-#include "nodes/denoise/local_stats.h"
 #include "nodes/image/gaussian.h"
+#include "nodes/image/local_stats.h"
 
 namespace mf::nodes::eval {
 
 namespace {
 
-using denoise::ordered_sums;
+using image::ordered_sums;
 
 Image windowed(const Image& in, double sigma_vox) {
   return gaussian_blur(in, {sigma_vox * in.grid.spacing[0], sigma_vox * in.grid.spacing[1], sigma_vox * in.grid.spacing[2]});
@@ -27,10 +27,7 @@ Image product(const Image& a, const Image& b) {
 
 Similarity image_similarity(const Image& image, const Image& reference, const std::vector<std::uint8_t>* mask,
                             double peak, double window_sigma_vox) {
-  if (!image.grid.same_geometry(reference.grid, 1e-4))
-    throw Error("image (" + image.grid.describe() + ") and reference (" + reference.grid.describe() +
-                    ") are not on the same grid",
-                "resample one onto the other first");
+  require_same_grid(image.grid, reference.grid, "input 'image'", "input 'reference'");
   const auto n = static_cast<std::int64_t>(image.data.size());
   auto in_mask = [&](std::int64_t v) { return !mask || (*mask)[v] != 0; };
 
