@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <map>
 #include <memory>
+#include <set>
 #include <unordered_map>
 
 #include "framework/error.h"
@@ -41,9 +42,21 @@ struct PendingElement {
   Where where;
 };
 
+// Ids first, first + step, ..., last (one id: first == last). A GENERATE line stays one entry, so that a
+// huge range costs nothing until it is checked against the ids defined.
 struct SetEntry {
-  std::int64_t id;
+  std::int64_t first, last, step;
   Where where;
+};
+
+// A set's entries in file order, each run once: naming a set again and again in another set cannot make
+// it grow beyond the distinct runs the file writes.
+struct SetEntries {
+  std::vector<SetEntry> entries;
+  std::set<std::array<std::int64_t, 3>> seen;
+  void add(const SetEntry& e) {
+    if (seen.insert({e.first, e.last, e.step}).second) entries.push_back(e);
+  }
 };
 
 class Parser {
@@ -52,7 +65,7 @@ class Parser {
   Mesh finish();
 
  private:
-  std::vector<std::filesystem::path> files_;
+  std::vector<std::filesystem::path> files_, open_files_;  // every file read, for errors; the chain of includes
   TextLines* lines_ = nullptr;
   int file_index_ = 0;
 
@@ -60,7 +73,7 @@ class Parser {
   std::unordered_map<std::int64_t, std::int64_t> node_index_;
   std::vector<PendingElement> elements_;
   std::unordered_map<std::int64_t, std::int64_t> element_index_;
-  std::map<std::string, std::vector<SetEntry>> node_sets_, element_sets_;
+  std::map<std::string, SetEntries> node_sets_, element_sets_;
   std::map<std::string, std::string> node_names_, element_names_;  // upper case -> first spelling
   int parts_with_nodes_ = 0, instances_ = 0;
   bool in_part_ = false, part_has_nodes_ = false;
@@ -76,12 +89,12 @@ class Parser {
   void read_set(const Keyword& k, bool nodes);
   std::string required(const Keyword& k, const std::string& key);
   // Abaqus set names are case-insensitive; a set keeps the spelling of its first mention.
-  std::vector<SetEntry>& set_named(const std::string& name, bool nodes) {
+  SetEntries& set_named(const std::string& name, bool nodes) {
     auto& names = nodes ? node_names_ : element_names_;
     auto [it, inserted] = names.emplace(to_upper(name), name);
     return (nodes ? node_sets_ : element_sets_)[it->second];
   }
-  const std::vector<SetEntry>* find_set(const std::string& name, bool nodes) const {
+  const SetEntries* find_set(const std::string& name, bool nodes) const {
     const auto& names = nodes ? node_names_ : element_names_;
     auto it = names.find(to_upper(name));
     return it == names.end() ? nullptr : &(nodes ? node_sets_ : element_sets_).at(it->second);
@@ -94,7 +107,10 @@ Keyword Parser::read_keyword(std::string line) {
   while (!trim(line).empty() && trim(line).back() == ',' && lines_->next(more)) line += more;
   auto pieces = split(std::string_view(line).substr(1), ',');
   Keyword k;
-  for (auto word : split_whitespace(pieces[0])) k.name += (k.name.empty() ? "" : " ") + to_upper(word);
+  for (auto word : split_whitespace(pieces[0])) {
+    if (!k.name.empty()) k.name += ' ';
+    k.name += to_upper(word);
+  }
   for (std::size_t i = 1; i < pieces.size(); ++i) {
     if (pieces[i].empty()) continue;
     auto eq = pieces[i].find('=');
@@ -141,11 +157,11 @@ void Parser::read_nodes(const Keyword& k) {
     std::array<double, 3> p{};
     bool ok = tokens.size() >= 2 && tokens.size() <= 4 && parse_int(tokens[0], id);
     for (std::size_t i = 1; ok && i < tokens.size(); ++i) ok = parse_double(tokens[i], p[i - 1]) && std::isfinite(p[i - 1]);
-    if (!ok) lines_->fail("cannot read the node line '" + std::string(trim(line)) + "'", "a *NODE line is: id, x, y, z");
+    if (!ok) lines_->fail("cannot read the node line '" + quote(line) + "'", "a *NODE line is: id, x, y, z");
     if (!node_index_.emplace(id, static_cast<std::int64_t>(points_.size())).second)
       lines_->fail("node " + std::to_string(id) + " is defined twice", "give every node its own id");
     points_.push_back(p);
-    if (!nset.empty()) set_named(nset, true).push_back({id, here()});
+    if (!nset.empty()) set_named(nset, true).add({id, id, 1, here()});
   }
 }
 
@@ -169,7 +185,7 @@ void Parser::read_elements(const Keyword& k) {
     for (auto token : split(line, ',')) {
       std::int64_t v;
       if (!parse_int(token, v))
-        lines_->fail("cannot read the element line '" + std::string(trim(line)) + "'",
+        lines_->fail("cannot read the element line '" + quote(line) + "'",
                      "an *ELEMENT line is: id, then the node ids, separated by commas");
       values.push_back(v);
     }
@@ -181,7 +197,7 @@ void Parser::read_elements(const Keyword& k) {
     if (!element_index_.emplace(values[0], static_cast<std::int64_t>(elements_.size())).second)
       fail_at(start, "element " + std::to_string(values[0]) + " is defined twice", "give every element its own id");
     elements_.push_back({cell, cell == CellType::Wedge, {values.begin() + 1, values.end()}, start});
-    if (!elset.empty()) set_named(elset, false).push_back({values[0], start});
+    if (!elset.empty()) set_named(elset, false).add({values[0], values[0], 1, start});
     values.clear();
   }
   if (!values.empty())
@@ -204,30 +220,37 @@ void Parser::read_set(const Keyword& k, bool nodes) {
       std::int64_t first, last, step = 1;
       bool ok = (tokens.size() == 2 || tokens.size() == 3) && parse_int(tokens[0], first) && parse_int(tokens[1], last) &&
                 (tokens.size() == 2 || parse_int(tokens[2], step)) && step > 0 && last >= first;
-      if (!ok) lines_->fail("cannot read the GENERATE line '" + std::string(trim(line)) + "'",
+      if (!ok) lines_->fail("cannot read the GENERATE line '" + quote(line) + "'",
                             "a GENERATE line is: first, last, step (last >= first, step > 0)");
-      for (auto id = first; id <= last; id += step) set.push_back({id, here()});
+      set.add({first, last, step, here()});
       continue;
     }
     for (auto token : tokens) {
       std::int64_t id;
       if (parse_int(token, id)) {
-        set.push_back({id, here()});
+        set.add({id, id, 1, here()});
         continue;
       }
       const auto* other = token.empty() ? nullptr : find_set(unquote(token), nodes);
       if (!other || other == &set)
-        lines_->fail("'" + std::string(token) + "' in *" + key + " " + name + " is neither an id nor a defined " +
+        lines_->fail("'" + quote(token) + "' in *" + key + " " + name + " is neither an id nor a defined " +
                          (nodes ? "node" : "element") + " set",
                      "list ids separated by commas, or names of sets defined above");
-      auto copy = *other;
-      set.insert(set.end(), copy.begin(), copy.end());
+      for (const auto& e : other->entries) set.add(e);
     }
   }
 }
 
 void Parser::parse_file(const std::filesystem::path& path) {
-  TextLines lines(path);
+  if (lines_) {  // an *INCLUDE: one that leads back to an open file would recurse for ever
+    std::error_code ec;
+    for (const auto& open : open_files_)
+      if (std::filesystem::equivalent(open, path, ec))
+        lines_->fail("*INCLUDE of '" + path.string() + "', which is already being read (the includes form a loop)",
+                     "remove the *INCLUDE that leads back to a file that includes it");
+  }
+  TextLines lines(path, "Abaqus .inp");
+  open_files_.push_back(path);
   TextLines* outer = lines_;
   const int outer_index = file_index_;
   files_.push_back(path);
@@ -235,10 +258,18 @@ void Parser::parse_file(const std::filesystem::path& path) {
   file_index_ = my_index;
   lines_ = &lines;
   std::string line;
+  bool keyword_seen = false;
   while (lines.next(line)) {
     auto t = trim(line);
     if (t.empty() || t.rfind("**", 0) == 0) continue;
-    if (t.front() != '*') continue;  // data of a keyword that is skipped
+    if (t.front() != '*') {
+      // Data lines belong to a keyword above them; an included file may continue its includer's keyword.
+      if (!outer && !keyword_seen)
+        lines.fail("not a valid Abaqus .inp file: the line '" + quote(line) + "' comes before any *keyword line",
+                   "an Abaqus input file is made of *KEYWORD lines (*HEADING, *NODE, *ELEMENT, ...) and their data");
+      continue;  // data of a keyword that is skipped
+    }
+    keyword_seen = true;
     Keyword k = read_keyword(std::string(t));
     if (k.name == "NODE") read_nodes(k);
     else if (k.name == "ELEMENT") read_elements(k);
@@ -262,6 +293,7 @@ void Parser::parse_file(const std::filesystem::path& path) {
   }
   lines_ = outer;
   file_index_ = outer_index;
+  open_files_.pop_back();
 }
 
 Mesh Parser::finish() {
@@ -278,19 +310,28 @@ Mesh Parser::finish() {
     }
     mesh.add_cell(e.type, e.abaqus_wedge ? swap_wedge_handedness(nodes) : nodes);
   }
-  auto resolve = [&](const std::map<std::string, std::vector<SetEntry>>& sets,
-                     const std::unordered_map<std::int64_t, std::int64_t>& index, const char* what,
-                     std::map<std::string, std::vector<std::int64_t>>& out) {
-    for (const auto& [name, entries] : sets) {
+  // Each id of a run must be defined, so a run takes at most one step more than there are ids.
+  auto resolve = [&](const std::map<std::string, SetEntries>& sets, const std::unordered_map<std::int64_t, std::int64_t>& index,
+                     const char* what, std::map<std::string, std::vector<std::int64_t>>& out) {
+    std::vector<char> member(index.size());
+    for (const auto& [name, set] : sets) {
       auto& ids = out[name];
-      for (const auto& entry : entries) {
-        auto it = index.find(entry.id);
-        if (it == index.end())
-          fail_at(entry.where, std::string(what) + " set '" + name + "' refers to " + what + " " + std::to_string(entry.id) +
-                                   ", which is not defined",
-                  "remove the id from the set or define the " + std::string(what));
-        ids.push_back(it->second);
+      for (const auto& entry : set.entries) {
+        const auto steps = (static_cast<std::uint64_t>(entry.last) - static_cast<std::uint64_t>(entry.first)) /
+                           static_cast<std::uint64_t>(entry.step);
+        for (std::uint64_t k = 0; k <= steps; ++k) {
+          const auto id = static_cast<std::int64_t>(static_cast<std::uint64_t>(entry.first) + k * static_cast<std::uint64_t>(entry.step));
+          auto it = index.find(id);
+          if (it == index.end())
+            fail_at(entry.where, std::string(what) + " set '" + name + "' refers to " + what + " " + std::to_string(id) +
+                                     ", which is not defined",
+                    "remove the id from the set or define the " + std::string(what));
+          auto& seen = member[static_cast<std::size_t>(it->second)];
+          if (!seen) ids.push_back(it->second);
+          seen = 1;
+        }
       }
+      for (auto i : ids) member[static_cast<std::size_t>(i)] = 0;
     }
   };
   resolve(node_sets_, node_index_, "node", mesh.node_sets);

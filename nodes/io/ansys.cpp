@@ -64,7 +64,7 @@ struct NodeTable {
 
 NodeTable read_nodes(const std::filesystem::path& path) {
   NodeTable table;
-  TextLines lines(path);
+  TextLines lines(path, "ANSYS .node");
   std::string line;
   int fixed = -1;
   std::vector<double> values;
@@ -85,7 +85,7 @@ NodeTable read_nodes(const std::filesystem::path& path) {
            values.size() >= 3;
       if (ok) p = {values[0], values[1], values[2]};
     }
-    if (!ok) lines.fail("cannot read the node line '" + std::string(trim(line)) + "'", kNodeHelp);
+    if (!ok) lines.fail("cannot read the node line '" + quote(line) + "'", kNodeHelp);
     if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2]))
       lines.fail("node " + std::to_string(id) + " has a coordinate that is not finite", kNodeHelp);
     if (!table.index_of.emplace(id, static_cast<std::int64_t>(table.points.size())).second)
@@ -132,7 +132,7 @@ Mesh read_ansys(const std::filesystem::path& path) {
 
   Mesh mesh;
   mesh.points = std::move(nodes.points);
-  TextLines lines(elem_path);
+  TextLines lines(elem_path, "ANSYS .elem");
   std::string line;
   int width = -1;
   std::size_t n_attributes = 0;
@@ -156,7 +156,7 @@ Mesh read_ansys(const std::filesystem::path& path) {
     }
     row.clear();
     if (!ok || !read_attributes(rest, width, row))
-      lines.fail("cannot read the element line '" + std::string(trim(line)) + "'", kElemHelp);
+      lines.fail("cannot read the element line '" + quote(line) + "'", kElemHelp);
     if (attributes.empty()) n_attributes = row.size();
     if (row.size() != n_attributes)
       lines.fail("the element has " + std::to_string(row.size()) + " attribute columns but the first one has " +

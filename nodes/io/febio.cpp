@@ -34,11 +34,28 @@ struct XmlNode {
 struct XmlBuilder {
   XML_Parser parser = nullptr;
   std::unique_ptr<XmlNode> root;
-  std::vector<XmlNode*> stack;
+  std::vector<XmlNode*> stack;  // nullptr: an element that is skipped
 };
+
+// Whether the reader looks at an element `depth` levels below the root (0: the root itself): the root's
+// <Mesh> or <Geometry>, their <Nodes>, <Elements>, <NodeSet> and <ElementSet>, and those blocks' <node>,
+// <elem> and set items. Skipping the rest keeps memory to the mesh, and the tree shallow however deep
+// the file nests.
+bool wanted(std::size_t depth, const XmlNode* parent, const std::string& name) {
+  if (depth == 0) return true;
+  if (!parent) return false;
+  if (depth == 1) return name == "Mesh" || name == "Geometry";
+  if (depth == 2) return name == "Nodes" || name == "Elements" || name == "NodeSet" || name == "ElementSet";
+  if (depth == 3) return parent->name == "Nodes" ? name == "node" : parent->name == "Elements" ? name == "elem" : true;
+  return false;
+}
 
 void on_start(void* data, const XML_Char* name, const XML_Char** attributes) {
   auto* b = static_cast<XmlBuilder*>(data);
+  if (!wanted(b->stack.size(), b->stack.empty() ? nullptr : b->stack.back(), name)) {
+    b->stack.push_back(nullptr);
+    return;
+  }
   auto node = std::make_unique<XmlNode>();
   node->name = name;
   node->line = static_cast<int>(XML_GetCurrentLineNumber(b->parser));
@@ -53,23 +70,28 @@ void on_end(void* data, const XML_Char*) { static_cast<XmlBuilder*>(data)->stack
 
 void on_text(void* data, const XML_Char* text, int length) {
   auto* b = static_cast<XmlBuilder*>(data);
-  if (!b->stack.empty()) b->stack.back()->text.append(text, static_cast<std::size_t>(length));
+  if (!b->stack.empty() && b->stack.back()) b->stack.back()->text.append(text, static_cast<std::size_t>(length));
 }
 
 std::unique_ptr<XmlNode> parse_xml(const std::filesystem::path& path) {
   require_file(path);
   std::ifstream in(path, std::ios::binary);
-  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   XmlBuilder b;
   b.parser = XML_ParserCreate(nullptr);
   std::unique_ptr<std::remove_pointer_t<XML_Parser>, void (*)(XML_Parser)> guard(b.parser, XML_ParserFree);
   XML_SetUserData(b.parser, &b);
   XML_SetElementHandler(b.parser, on_start, on_end);
   XML_SetCharacterDataHandler(b.parser, on_text);
-  if (XML_Parse(b.parser, bytes.data(), static_cast<int>(bytes.size()), 1) == XML_STATUS_ERROR)
-    throw Error(path.string() + ":" + std::to_string(XML_GetCurrentLineNumber(b.parser)) +
-                    ": malformed XML: " + XML_ErrorString(XML_GetErrorCode(b.parser)),
-                "fix the file's XML (an FEBio .feb file is XML)");
+  std::vector<char> chunk(1 << 20);
+  bool last = false;
+  while (!last) {
+    in.read(chunk.data(), static_cast<std::streamsize>(chunk.size()));
+    last = !in;
+    if (XML_Parse(b.parser, chunk.data(), static_cast<int>(in.gcount()), last) == XML_STATUS_ERROR)
+      throw Error(path.string() + ":" + std::to_string(XML_GetCurrentLineNumber(b.parser)) +
+                      ": not a valid FEBio .feb file: malformed XML: " + XML_ErrorString(XML_GetErrorCode(b.parser)),
+                  "fix the file's XML (an FEBio .feb file is XML)");
+  }
   if (!b.root) throw Error("'" + path.string() + "' holds no XML element", "give an FEBio .feb file");
   return std::move(b.root);
 }
@@ -119,7 +141,7 @@ void Reader::read_nodes(const XmlNode& block) {
     std::array<double, 3> p{};
     bool ok = values.size() == 3;
     for (int i = 0; ok && i < 3; ++i) ok = parse_double(values[i], p[i]) && std::isfinite(p[i]);
-    if (!ok) fail(child->line, "cannot read the coordinates '" + std::string(trim(child->text)) + "' of node " + std::to_string(id),
+    if (!ok) fail(child->line, "cannot read the coordinates '" + quote(child->text) + "' of node " + std::to_string(id),
                   "a node is <node id=\"1\">x,y,z</node>");
     if (!node_index_.emplace(id, static_cast<std::int64_t>(points_.size())).second)
       fail(child->line, "node " + std::to_string(id) + " is defined twice", "give every node its own id");
@@ -144,7 +166,7 @@ void Reader::read_elements(const XmlNode& block) {
     for (auto token : split(trim(child->text), ',')) {
       std::int64_t v;
       if (!parse_int(token, v))
-        fail(child->line, "cannot read the node ids '" + std::string(trim(child->text)) + "' of element " + std::to_string(id),
+        fail(child->line, "cannot read the node ids '" + quote(child->text) + "' of element " + std::to_string(id),
              "an element is <elem id=\"1\">n1,n2,...</elem>");
       ids.push_back(v);
     }
@@ -168,7 +190,7 @@ void Reader::read_set(const XmlNode& block, std::map<std::string, std::vector<Se
     for (auto token : split(trim(block.text), ',')) {
       std::int64_t id;
       if (!parse_int(token, id))
-        fail(block.line, "cannot read the id '" + std::string(token) + "' in <" + block.name + " name=\"" + *name + "\">",
+        fail(block.line, "cannot read the id '" + quote(token) + "' in <" + block.name + " name=\"" + *name + "\">",
              "list ids separated by commas");
       set.push_back({id, block.line});
     }

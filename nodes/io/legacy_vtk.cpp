@@ -5,15 +5,35 @@
 #include <vtkUnstructuredGridReader.h>
 #include <vtkUnstructuredGridWriter.h>
 
+#include <fstream>
+
 #include "framework/error.h"
+#include "nodes/io/legacy_vtk_check.h"
 #include "nodes/io/volume.h"
 #include "nodes/io/vtk_grid.h"
 #include "nodes/io/vtk_messages.h"
 
 namespace mf::nodes::io {
 
+namespace {
+
+// VTK's own complaint quotes the first line, which for a binary file is a line of garbage.
+void require_version_line(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::string first(22, '\0');
+  in.read(first.data(), static_cast<std::streamsize>(first.size()));
+  first.resize(static_cast<std::size_t>(in.gcount()));
+  if (first == "# vtk DataFile Version") return;
+  throw Error("'" + path.string() + "' is not a legacy VTK file (" +
+                  (first.empty() ? std::string("it is empty") : "line 1 does not start with '# vtk DataFile Version'") + ")",
+              "a legacy VTK file starts with '# vtk DataFile Version'");
+}
+
+}  // namespace
+
 Mesh read_legacy_vtk(const std::filesystem::path& path) {
   require_file(path);
+  require_version_line(path);
   const std::string name = path.string();
   VtkMessages messages;
   auto reader = vtkSmartPointer<vtkUnstructuredGridReader>::New();
@@ -31,6 +51,7 @@ Mesh read_legacy_vtk(const std::filesystem::path& path) {
     throw Error("'" + name + "' is not a legacy VTK file" + (messages.failed() ? ": " + messages.errors() : std::string()),
                 "a legacy VTK file starts with '# vtk DataFile Version'");
   }
+  check_legacy_vtk(path);
   reader->ReadAllScalarsOn();
   reader->ReadAllVectorsOn();
   reader->ReadAllFieldsOn();

@@ -8,6 +8,15 @@
 
 namespace mf::nodes::io {
 
+void require_not_empty(const Mesh& mesh, const std::filesystem::path& path) {
+  if (!mesh.points.empty() && mesh.cell_count() > 0) return;
+  throw Error("'" + path.string() + "' holds " +
+                  (mesh.points.empty() ? std::string("no nodes") : std::to_string(mesh.points.size()) + " nodes") +
+                  (mesh.cell_count() == 0 ? " and no elements" : " and " + std::to_string(mesh.cell_count()) + " elements"),
+              "check that it is the mesh you meant (an empty or cut file reads as no mesh); if an empty mesh is meant, "
+              "give the read option allow_empty: true");
+}
+
 std::vector<std::int64_t> inverted_elements(const Mesh& mesh) {
   std::vector<std::int64_t> out;
   auto quality = nodes::mesh::mesh_quality(mesh);

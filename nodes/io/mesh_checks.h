@@ -10,6 +10,10 @@
 
 namespace mf::nodes::io {
 
+/// Throws mf::Error when the mesh read from `path` has no nodes or no elements: a zero-byte or wrong file
+/// reads as one. Callers skip it when the read option allow_empty is true.
+void require_not_empty(const Mesh& mesh, const std::filesystem::path& path);
+
 /// Solid elements whose smallest corner Jacobian is <= 0 (inverted or degenerate), by cell index.
 std::vector<std::int64_t> inverted_elements(const Mesh& mesh);
 

@@ -1,5 +1,6 @@
 #include "nodes/io/read_options.h"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 
@@ -17,16 +18,20 @@ double units_to_mm(const std::string& units, const std::filesystem::path& path) 
 }
 }  // namespace
 
-double length_scale(const ReadOptions& options, const std::filesystem::path& path, double file_units_to_mm) {
+double length_scale(const ReadOptions& options, const std::filesystem::path& path, double file_units_to_mm,
+                    const std::vector<std::string>& more_keys) {
   double factor = file_units_to_mm;
   for (const auto& [key, value] : options) {
     if (key == "units") {
       factor = units_to_mm(value, path);
-    } else if (key != "scale") {
-      std::string near = Registry::nearest(key, {"units", "scale"});
+    } else if (key != "scale" && std::find(more_keys.begin(), more_keys.end(), key) == more_keys.end()) {
+      std::vector<std::string> keys = {"units", "scale"};
+      keys.insert(keys.end(), more_keys.begin(), more_keys.end());
+      std::string list = "units (m, cm, mm, um)" + std::string(more_keys.empty() ? " and " : ", ") + "scale (a factor)";
+      for (std::size_t i = 0; i < more_keys.size(); ++i) list += (i + 1 == more_keys.size() ? " and " : ", ") + more_keys[i];
+      std::string near = Registry::nearest(key, keys);
       throw Error("unknown read option '" + key + "' for '" + path.string() + "'",
-                  near.empty() ? "the options are units (m, cm, mm, um) and scale (a factor)"
-                               : "did you mean '" + near + "'?");
+                  near.empty() ? "the options are " + list : "did you mean '" + near + "'?");
     }
   }
   if (auto it = options.find("scale"); it != options.end()) {
@@ -39,6 +44,14 @@ double length_scale(const ReadOptions& options, const std::filesystem::path& pat
     factor *= scale;
   }
   return factor;
+}
+
+bool allow_empty(const ReadOptions& options, const std::filesystem::path& path) {
+  auto it = options.find("allow_empty");
+  if (it == options.end() || it->second == "false") return false;
+  if (it->second == "true") return true;
+  throw Error("read option allow_empty = '" + it->second + "' for '" + path.string() + "' is neither true nor false",
+              "write allow_empty: true to accept a mesh without nodes or elements");
 }
 
 ReadOptions scale_options(double scale) {

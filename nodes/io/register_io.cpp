@@ -144,8 +144,9 @@ void write_ansys_pair(const Mesh& mesh, const fs::path& path) {
 
 void add_mesh_format(Registry& r, const MeshFormat& format) {
   r.add_reader({Mesh::kTypeName, format.extensions, [format](const fs::path& path, const ReadOptions& options) -> ValuePtr {
-                  const double scale = length_scale(options, path);
+                  const double scale = length_scale(options, path, 1.0, {"allow_empty"});
                   auto mesh = std::make_shared<Mesh>(format.read(path));
+                  if (!allow_empty(options, path)) require_not_empty(*mesh, path);
                   finish_mesh(*mesh, path, scale);
                   return mesh;
                 }});

@@ -3,13 +3,14 @@
 #include <algorithm>
 #include <cctype>
 #include <charconv>
+#include <cstdio>
 
 #include "framework/error.h"
 #include "nodes/io/volume.h"
 
 namespace mf::nodes::io {
 
-TextLines::TextLines(const std::filesystem::path& path) : path_(path) {
+TextLines::TextLines(const std::filesystem::path& path, std::string format) : path_(path), format_(std::move(format)) {
   require_file(path);
   in_.open(path, std::ios::binary);
   if (!in_) throw Error("cannot open '" + path.string() + "'", "check the file's permissions");
@@ -22,10 +23,26 @@ bool TextLines::next(std::string& line) {
     ++line_number_;
     return true;
   }
-  if (!std::getline(in_, line)) return false;
+  line.clear();
+  std::streambuf* buffer = in_.rdbuf();
+  int c = buffer->sbumpc();
+  if (c == std::char_traits<char>::eof()) return false;
+  ++line_number_;
+  const char* help = "give the mesh's text file; this one holds binary data, or is damaged";
+  for (; c != std::char_traits<char>::eof() && c != '\n'; c = buffer->sbumpc()) {
+    const auto byte = static_cast<unsigned char>(c);
+    if ((byte < 0x20 && byte != '\t' && byte != '\r' && byte != '\f' && byte != '\v') || byte == 0x7f) {
+      char code[8];
+      std::snprintf(code, sizeof code, "0x%02x", byte);
+      fail("not a valid " + format_ + " file: byte " + code + " in column " + std::to_string(line.size() + 1) + " is not text",
+           help);
+    }
+    if (line.size() == kMaxLine)
+      fail("not a valid " + format_ + " file: the line is longer than " + std::to_string(kMaxLine) + " characters", help);
+    line.push_back(static_cast<char>(c));
+  }
   if (!line.empty() && line.back() == '\r') line.pop_back();
   last_ = line;
-  ++line_number_;
   return true;
 }
 
@@ -42,6 +59,13 @@ std::string_view trim(std::string_view s) {
   while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
   while (!s.empty() && (s.back() == ' ' || s.back() == '\t')) s.remove_suffix(1);
   return s;
+}
+
+std::string quote(std::string_view line) {
+  const auto blank = [](char c) { return c == ' ' || c == '\t' || c == '\n' || c == '\r'; };
+  while (!line.empty() && blank(line.front())) line.remove_prefix(1);
+  while (!line.empty() && blank(line.back())) line.remove_suffix(1);
+  return line.size() <= 80 ? std::string(line) : std::string(line.substr(0, 77)) + "...";
 }
 
 namespace {

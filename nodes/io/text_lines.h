@@ -12,10 +12,14 @@ namespace mf::nodes::io {
 /// A text file read one line at a time (CR/LF tolerant), remembering where it is for errors.
 class TextLines {
  public:
-  /// Throws mf::Error if the file does not exist or cannot be opened.
-  explicit TextLines(const std::filesystem::path& path);
-  /// The next line without its line ending; false at the end of the file.
+  /// Throws mf::Error if the file does not exist or cannot be opened. `format` names the kind of file in
+  /// errors, e.g. "ANSYS .node".
+  TextLines(const std::filesystem::path& path, std::string format);
+  /// The next line without its line ending; false at the end of the file. Throws mf::Error ("path:line:
+  /// not a valid <format> file: ...") at a control character other than tab, CR, form feed and vertical
+  /// tab (binary data), and at a line longer than kMaxLine.
   bool next(std::string& line);
+  static constexpr std::size_t kMaxLine = 1 << 20;
   /// Puts the last line back so that the next call to next() returns it again.
   void unread();
   int line_number() const { return line_number_; }
@@ -27,6 +31,7 @@ class TextLines {
 
  private:
   std::filesystem::path path_;
+  std::string format_;
   std::ifstream in_;
   std::string last_;
   bool unread_ = false;
@@ -35,6 +40,9 @@ class TextLines {
 
 /// Skips spaces and tabs.
 std::string_view trim(std::string_view s);
+
+/// `line` without blanks and line ends around it, cut to 80 characters (with "..."), to quote it in an error.
+std::string quote(std::string_view line);
 
 /// Parses the whole of `s` (trimmed) as a number; false if anything else is there. Accepts Fortran's
 /// D exponent (1.0D-03).

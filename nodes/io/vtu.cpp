@@ -9,6 +9,7 @@
 #include "nodes/io/volume.h"
 #include "nodes/io/vtk_grid.h"
 #include "nodes/io/vtk_messages.h"
+#include "nodes/io/vtu_check.h"
 
 namespace mf::nodes::io {
 
@@ -20,6 +21,7 @@ Mesh read_vtu(const std::filesystem::path& path) {
   messages.watch(reader);
   if (!reader->CanReadFile(name.c_str()))
     throw Error("'" + name + "' is not a VTK XML unstructured grid", "give a .vtu file (ParaView: Save Data as .vtu)");
+  check_vtu(path);
   reader->SetFileName(name.c_str());
   reader->Update();
   vtkUnstructuredGrid* grid = reader->GetOutput();

@@ -117,3 +117,41 @@ TEST_CASE("a mirrored Abaqus wedge is warned about and kept as it is", "[io][aba
   CHECK_THAT(err.text(), Contains("1 of 1 elements are inverted or degenerate"));
   CHECK(cell_nodes(*m, 0) == std::vector<std::int64_t>{4, 8, 5, 7, 9, 6});
 }
+
+TEST_CASE("an Abaqus file that does not start with a keyword is refused as not a valid file", "[io][abaqus][errors]") {
+  TempDir dir;
+  write_text(dir / "a.inp", "** exported\nhello world\n*Node\n1, 0, 0, 0\n");
+  CHECK(mesh_error(dir / "a.inp") ==
+        (dir / "a.inp").string() + ":2: not a valid Abaqus .inp file: the line 'hello world' comes before any *keyword line");
+  write_text(dir / "b.inp", "*Heading\n\x89PNG\r\n\x1a\n");  // a PNG signature
+  CHECK(mesh_error(dir / "b.inp") == (dir / "b.inp").string() + ":3: not a valid Abaqus .inp file: byte 0x1a in column 1 is not text");
+}
+
+TEST_CASE("Abaqus GENERATE ranges and set names cost nothing until checked against the defined ids", "[io][abaqus]") {
+  TempDir dir;
+  const std::string cube = "*Node\n1, 0, 0, 0\n2, 1, 0, 0\n3, 1, 1, 0\n4, 0, 1, 0\n5, 0, 0, 1\n6, 1, 0, 1\n7, 1, 1, 1\n8, 0, 1, 1\n"
+                           "*Element, type=C3D8\n1, 1, 2, 3, 4, 5, 6, 7, 8\n";
+  const std::string where = (dir / "g.inp").string();
+  // Each GENERATE id was stored: 2^40 of them filled memory; a range ending at the largest id never ended.
+  write_text(dir / "g.inp", cube + "*Nset, nset=all, generate\n1, 1099511627776\n");
+  CHECK(mesh_error(dir / "g.inp") == where + ":13: node set 'all' refers to node 9, which is not defined");
+  write_text(dir / "g.inp", cube + "*Nset, nset=top, generate\n9223372036854775806, 9223372036854775807\n");
+  CHECK(mesh_error(dir / "g.inp") == where + ":13: node set 'top' refers to node 9223372036854775806, which is not defined");
+  // Naming a set 100 times in the next, five levels deep, made 8 x 10^10 entries.
+  std::string sets = "*Nset, nset=s0, generate\n1, 8\n";
+  for (int level = 1; level <= 5; ++level) {
+    sets += "*Nset, nset=s" + std::to_string(level) + "\n";
+    for (int i = 0; i < 100; ++i) sets += "s" + std::to_string(level - 1) + (i % 10 == 9 ? "\n" : ", ");
+  }
+  write_text(dir / "g.inp", cube + sets);
+  auto m = read_mesh(dir / "g.inp");
+  CHECK(m->node_sets.at("s5") == std::vector<std::int64_t>{0, 1, 2, 3, 4, 5, 6, 7});
+}
+
+TEST_CASE("an Abaqus *INCLUDE loop is refused instead of recursing for ever", "[io][abaqus][errors]") {
+  TempDir dir;
+  write_text(dir / "a.inp", "*Heading\n*Include, input=b.inc\n");
+  write_text(dir / "b.inc", "*Node\n1, 0, 0, 0\n*Include, input=a.inp\n");
+  CHECK(mesh_error(dir / "a.inp") == (dir / "b.inc").string() + ":3: *INCLUDE of '" + (dir / "a.inp").string() +
+                                         "', which is already being read (the includes form a loop)");
+}

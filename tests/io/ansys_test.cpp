@@ -266,3 +266,23 @@ TEST_CASE("ANSYS reading errors name the file and line", "[io][ansys][errors]") 
   CHECK(!fs::exists(dir / "tri.node"));
   CHECK(!fs::exists(dir / "tri.elem"));
 }
+
+TEST_CASE("binary data or an endless line in an ANSYS file is refused as not a valid file, with file and line",
+          "[io][ansys][errors]") {
+  TempDir dir;
+  write_text(dir / "b.node", std::string(kCubeNodes) + std::string("9 0 0 \0\x01\x02 0\n", 12));
+  write_text(dir / "b.elem", elem_line({1, 2, 3, 4, 5, 6, 7, 8}, 1));
+  CHECK(mesh_error(dir / "b.node") ==
+        (dir / "b.node").string() + ":9: not a valid ANSYS .node file: byte 0x00 in column 7 is not text");
+  write_text(dir / "b.node", kCubeNodes);
+  write_text(dir / "b.elem", std::string("\x7f" "ELF\x02\x01\x01", 7));
+  CHECK(mesh_error(dir / "b.node") ==
+        (dir / "b.elem").string() + ":1: not a valid ANSYS .elem file: byte 0x7f in column 1 is not text");
+  // A line is read whole before it is parsed: a file without line breaks must not fill memory.
+  write_text(dir / "b.elem", std::string(3 << 20, '1'));
+  CHECK(mesh_error(dir / "b.node") ==
+        (dir / "b.elem").string() + ":1: not a valid ANSYS .elem file: the line is longer than 1048576 characters");
+  // Lines quoted in errors are cut.
+  write_text(dir / "b.elem", std::string(200, 'x') + "\n");
+  CHECK(mesh_error(dir / "b.node") == (dir / "b.elem").string() + ":1: cannot read the element line '" + std::string(77, 'x') + "...'");
+}

@@ -97,9 +97,23 @@ TEST_CASE("FEBio reading errors name the file and line", "[io][febio][errors]") 
   CHECK(error_for("<Nodes>\n<node>0,0,0</node>\n</Nodes>\n") == where + ":4: <node> needs an integer id attribute");
   CHECK(error_for(nodes + "<NodeSet name=\"n\">1,7</NodeSet>\n") == where + ":7: node set 'n' refers to node 7, which is not defined");
   CHECK(error_for(nodes + "<NodeSet name=\"n\">1,x</NodeSet>\n") == where + ":7: cannot read the id 'x' in <NodeSet name=\"n\">");
-  CHECK(error_for("<Nodes>\n<node id=\"1\">0,0,0</node>\n</Mesh>\n") == where + ":5: malformed XML: mismatched tag");
+  CHECK(error_for("<Nodes>\n<node id=\"1\">0,0,0</node>\n</Mesh>\n") == where + ":5: not a valid FEBio .feb file: malformed XML: mismatched tag");
   write_text(dir / "x.feb", "<mesh/>\n");
   CHECK(mesh_error(dir / "x.feb") == "'" + (dir / "x.feb").string() + "' is not an FEBio file (its root element is <mesh>)");
   write_text(dir / "y.feb", "<febio_spec version=\"4.0\"><Material/></febio_spec>\n");
   CHECK(mesh_error(dir / "y.feb") == "'" + (dir / "y.feb").string() + "' has no <Mesh> or <Geometry> section");
+}
+
+TEST_CASE("an FEBio file nested a million levels deep outside the mesh still reads", "[io][febio]") {
+  // The whole XML tree was kept, and freeing it recursed once per level until the stack overflowed.
+  TempDir dir;
+  const std::size_t depth = 1000000;
+  std::string deep;
+  deep.reserve(7 * depth + 100);
+  for (std::size_t i = 0; i < depth; ++i) deep += "<a>";
+  for (std::size_t i = 0; i < depth; ++i) deep += "</a>";
+  std::string text = kFeb4;
+  text.insert(text.find("</febio_spec>"), "<Output>" + deep + "</Output>\n");
+  write_text(dir / "deep.feb", text);
+  CHECK(read_mesh(dir / "deep.feb")->cell_count() == 3);
 }

@@ -7,6 +7,7 @@
 using namespace mf;
 using namespace mf::test;
 using Catch::Matchers::Contains;
+using Catch::Matchers::StartsWith;
 
 namespace {
 
@@ -93,7 +94,7 @@ TEST_CASE("VTK mesh reading errors name the file and the problem", "[io][vtu][vt
                                            "': cell 1 is a VTK vtkPyramid (type 14), which morphflow does not support");
 
   write_text(dir / "cut.vtk", std::string(kLegacy).substr(0, 150));
-  CHECK_THAT(mesh_error(dir / "cut.vtk"), Contains("cannot read '" + (dir / "cut.vtk").string() + "'"));
+  CHECK(mesh_error(dir / "cut.vtk") == (dir / "cut.vtk").string() + ":5: POINTS 12 double needs 36 numbers, but only 59 bytes are left in the file");
 
   write_text(dir / "image.vtu", "<?xml version=\"1.0\"?>\n<VTKFile type=\"ImageData\" version=\"0.1\"><ImageData/></VTKFile>\n");
   CHECK(mesh_error(dir / "image.vtu") == "'" + (dir / "image.vtu").string() + "' is not a VTK XML unstructured grid");
@@ -101,5 +102,10 @@ TEST_CASE("VTK mesh reading errors name the file and the problem", "[io][vtu][vt
   Mesh m = sample_with_data();
   write_mesh(m, dir / "cut.vtu");
   fs::resize_file(dir / "cut.vtu", fs::file_size(dir / "cut.vtu") / 2);
-  CHECK_THAT(mesh_error(dir / "cut.vtu"), Contains("cannot read '" + (dir / "cut.vtu").string() + "'"));
+  CHECK_THAT(mesh_error(dir / "cut.vtu"), StartsWith((dir / "cut.vtu").string() + ":"));
+  CHECK_THAT(mesh_error(dir / "cut.vtu"), Contains(": not a valid VTK XML file: malformed XML: "));
+  // Cut in the appended data: the arrays no longer fit.
+  write_mesh(m, dir / "cut.vtu");
+  fs::resize_file(dir / "cut.vtu", fs::file_size(dir / "cut.vtu") - 200);
+  CHECK_THAT(mesh_error(dir / "cut.vtu"), Contains(" of the appended data, which holds only "));
 }
