@@ -124,7 +124,7 @@ ValuePtr image_from(Volume v, const fs::path& path, const ReadOptions& options) 
         v.components == 3 ? "connect it to an input of type field" : "extract one component first");
   auto image = std::make_shared<Image>();
   image->grid = v.grid;
-  scale_grid(image->grid, length_scale(options, path, v.units_to_mm));
+  scale_grid(image->grid, length_scale(options, path, v.units_to_mm, {"allow_outside_data"}));
   image->data = std::move(v.data);
   return image;
 }
@@ -134,7 +134,7 @@ ValuePtr field_from(Volume v, const fs::path& path, const ReadOptions& options) 
     throw TypeMismatch("'" + path.string() + "' holds " + std::to_string(v.components) +
                            " component(s) per voxel; a displacement field needs 3",
                        v.components == 1 ? "connect it to an input of type image" : "give a 3-component vector file");
-  const double s = length_scale(options, path, v.units_to_mm);
+  const double s = length_scale(options, path, v.units_to_mm, {"allow_outside_data"});
   auto field = std::make_shared<Field>();
   field->grid = v.grid;
   scale_grid(field->grid, s);
@@ -204,8 +204,9 @@ void write_ansys_pair(const Mesh& mesh, const fs::path& path) {
 void add_mesh_format(Registry& r, const MeshFormat& format) {
   r.add_reader({Mesh::kTypeName, format.extensions,
                 [format](const fs::path& path, const ReadOptions& options, const Context& ctx) -> ValuePtr {
-                  const double scale = length_scale(options, path);
+                  const double scale = length_scale(options, path, 1.0, {"allow_empty"});
                   auto mesh = std::make_shared<Mesh>(format.read(path));
+                  if (!allow_empty(options, path)) require_not_empty(*mesh, path);
                   finish_mesh(*mesh, path, scale, ctx);
                   return mesh;
                 },

@@ -161,7 +161,7 @@ TEST_CASE("a MetaImage's data file must be a regular file inside the header's fo
   CHECK_THAT(error_of(climb), Contains("('..' climbs out of the header's folder)"));
   CHECK(read_image(climb, allow)->data == std::vector<float>(8, 7.0f));
   CHECK(error_of(climb, {{"allow_outside_data", "yes"}}) == "read option allow_outside_data = 'yes' for " + quoted(climb) +
-                                                               " is not true or false");
+                                                               " is neither true nor false");
 
   // Inside the folder, also by way of '..' that stays inside, and through a symbolic link (git-annex).
   CHECK(read_image(header("in.mhd", "sub/in.raw"))->data == std::vector<float>(8, 7.0f));
