@@ -109,7 +109,7 @@ class Parser {
         InputDecl d;
         d.name = it->first.as<std::string>();
         d.loc = loc(it->first);
-        const auto& v = it->second;
+        const YAML::Node v = it->second;  // a copy: `it->` is a proxy that dies with the statement
         if (!is_map(v, "input '" + d.name + "'")) continue;
         check_keys(v, {"type", "default", "doc", "options"}, "input '" + d.name + "'");
         if (!v["type"]) error(v, "input '" + d.name + "' has no type", "add e.g. type: image");
@@ -134,7 +134,7 @@ class Parser {
         if (!seen.insert(d.id).second) error(it->first, "duplicate node id '" + d.id + "'", "give every node its own id");
         if (d.id.find_first_of("./ ") != std::string::npos)
           error(it->first, "node id '" + d.id + "' contains '.', '/' or a space", "use letters, digits and '_'");
-        const auto& v = it->second;
+        const YAML::Node v = it->second;  // a copy: `it->` is a proxy that dies with the statement
         if (!is_map(v, "node '" + d.id + "'")) continue;
         check_keys(v, {"type", "graph", "in", "params", "doc"}, "node '" + d.id + "'");
         if (v["type"]) {
@@ -160,7 +160,7 @@ class Parser {
         OutputDecl d;
         d.name = it->first.as<std::string>();
         d.loc = loc(it->first);
-        const auto& v = it->second;
+        const YAML::Node v = it->second;  // a copy: `it->` is a proxy that dies with the statement
         if (v.IsScalar()) {  // short form: name: node.port
           d.from = v.Scalar();
           d.from_loc = loc(v);
@@ -182,13 +182,13 @@ class Parser {
         var.name = it->first.as<std::string>();
         var.loc = loc(it->first);
         if (var.name == "base") error(it->first, "'base' is the name of the graph as written", "pick another variant name");
-        const auto& v = it->second;
+        const YAML::Node v = it->second;  // a copy: `it->` is a proxy that dies with the statement
         if (!is_map(v, "variant '" + var.name + "'")) continue;
         for (auto cit = v.begin(); cit != v.end(); ++cit) {
           NodeChange c;
           c.node = cit->first.as<std::string>();
           c.loc = loc(cit->first);
-          const auto& cv = cit->second;
+          const YAML::Node cv = cit->second;  // a copy, as above
           if (!is_map(cv, "the change of node '" + c.node + "'")) continue;
           check_keys(cv, {"type", "params"}, "the change of node '" + c.node + "' in variant '" + var.name + "'");
           if (cv["type"]) c.type = scalar(cv["type"], "'type'");
