@@ -1,0 +1,28 @@
+# libFuzzer targets, one per input surface (docs/fuzzing.md); configured with MORPHFLOW_FUZZ=ON, clang.
+add_library(mf_fuzz_support STATIC fuzz_support.cpp)
+target_link_libraries(mf_fuzz_support PUBLIC mf_nodes mf_framework)
+
+function(mf_fuzz_target name source)
+  add_executable(${name} ${source})
+  target_link_libraries(${name} PRIVATE mf_fuzz_support)
+  target_link_options(${name} PRIVATE -fsanitize=fuzzer)
+endfunction()
+
+mf_fuzz_target(fuzz_graph fuzz_graph.cpp)
+mf_fuzz_target(fuzz_mfv fuzz_mfv.cpp)
+
+# A reader target: name, value type, file names (the reader gets the first; see fuzz_reader.cpp).
+function(mf_fuzz_reader name type files)
+  mf_fuzz_target(${name} fuzz_reader.cpp)
+  target_compile_definitions(${name} PRIVATE MF_FUZZ_TYPE="${type}" MF_FUZZ_FILES="${files}")
+endfunction()
+
+mf_fuzz_reader(fuzz_nifti image input.nii)
+mf_fuzz_reader(fuzz_nifti_gz image input.nii.gz)
+mf_fuzz_reader(fuzz_mha image input.mha)
+mf_fuzz_reader(fuzz_mhd image "input.mhd,input.raw")
+mf_fuzz_reader(fuzz_vtu mesh input.vtu)
+mf_fuzz_reader(fuzz_legacy_vtk mesh input.vtk)
+mf_fuzz_reader(fuzz_ansys mesh "input.node,input.elem")
+mf_fuzz_reader(fuzz_abaqus mesh input.inp)
+mf_fuzz_reader(fuzz_febio mesh input.feb)
