@@ -36,3 +36,6 @@ mf_test_dir(test_register register mf_nodes)
 add_test(NAME "the layering check refuses a header of an undeclared domain and names the fix"
          COMMAND ${CMAKE_COMMAND} -DCHECK=${PROJECT_SOURCE_DIR}/nodes/check_layering.cmake
                  -DWORK=${CMAKE_CURRENT_BINARY_DIR}/layering_check -P ${CMAKE_CURRENT_SOURCE_DIR}/nodes/layering_check.cmake)
+if(MORPHFLOW_FUZZ)
+  add_subdirectory(fuzz)
+endif()
