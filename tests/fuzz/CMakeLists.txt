@@ -2,10 +2,17 @@
 add_library(mf_fuzz_support STATIC fuzz_support.cpp)
 target_link_libraries(mf_fuzz_support PUBLIC mf_nodes mf_framework)
 
+# A target, and a test that replays its seeds (tests/fuzz/corpus/<name without fuzz_>) under this build's
+# sanitizers; given files, not a folder, libFuzzer writes nothing.
 function(mf_fuzz_target name source)
   add_executable(${name} ${source})
   target_link_libraries(${name} PRIVATE mf_fuzz_support)
   target_link_options(${name} PRIVATE -fsanitize=fuzzer)
+  string(REPLACE "fuzz_" "" corpus ${name})
+  file(GLOB seeds CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${corpus}/*)
+  add_test(NAME ${name}_seeds COMMAND ${name} ${seeds})
+  set_tests_properties(${name}_seeds PROPERTIES
+    ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp")
 endfunction()
 
 mf_fuzz_target(fuzz_graph fuzz_graph.cpp)
