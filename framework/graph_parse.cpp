@@ -44,11 +44,21 @@ class Parser {
               help);
     }
   }
+  // A mapping key as text; a list or mapping used as a key (YAML's "? [a, b]") is an error, not a crash.
+  std::string key_name(const YAML::Node& key) {
+    if (key.IsScalar()) return key.Scalar();
+    error(key, "a key must be a plain name, not a list or mapping", "write the key as a single word, e.g. sigma_mm: 2");
+    return "?";
+  }
   // Reports repeated keys and keys of a map that are not in `allowed` (with the nearest allowed key).
   void check_keys(const YAML::Node& map, const std::vector<std::string>& allowed, const std::string& what) {
     unique_keys(map, "key", what, "write each key once");
     for (auto it = map.begin(); it != map.end(); ++it) {
-      auto key = it->first.as<std::string>();
+      if (!it->first.IsScalar()) {
+        key_name(it->first);  // reports it once
+        continue;
+      }
+      const auto& key = it->first.Scalar();
       if (std::find(allowed.begin(), allowed.end(), key) != allowed.end()) continue;
       auto near = Registry::nearest(key, allowed);
       std::string all;
@@ -98,7 +108,7 @@ class Parser {
     if (!is_map(map, "'params'")) return out;
     unique_keys(map, "param", who, "set each param once");
     for (auto it = map.begin(); it != map.end(); ++it) {
-      const auto name = it->first.as<std::string>();
+      const auto name = key_name(it->first);
       if (!it->second.IsScalar() && !it->second.IsSequence() && !it->second.IsMap()) {
         error(it->first, "param '" + name + "' has no value", "give it a value, or remove it to use the default");
         continue;
@@ -131,7 +141,7 @@ class Parser {
       unique_keys(ins, "input name", "", "give every input its own name");
       for (auto it = ins.begin(); it != ins.end(); ++it) {
         InputDecl d;
-        d.name = it->first.as<std::string>();
+        d.name = key_name(it->first);
         d.loc = loc(it->first);
         const YAML::Node v = it->second;  // a copy: `it->` is a proxy that dies with the statement
         if (!is_map(v, "input '" + d.name + "'")) continue;
@@ -146,7 +156,7 @@ class Parser {
         if (auto o = v["options"]; o && is_map(o, "'options'")) {
           unique_keys(o, "option", "input '" + d.name + "'", "set each option once");
           for (auto oit = o.begin(); oit != o.end(); ++oit)
-            d.options[oit->first.as<std::string>()] = scalar(oit->second, "option");
+            d.options[key_name(oit->first)] = scalar(oit->second, "option");
         }
         doc.inputs.push_back(std::move(d));
       }
@@ -155,7 +165,7 @@ class Parser {
       unique_keys(ns, "node id", "", "give every node its own id");
       for (auto it = ns.begin(); it != ns.end(); ++it) {
         NodeDecl d;
-        d.id = it->first.as<std::string>();
+        d.id = key_name(it->first);
         d.loc = loc(it->first);
         if (d.id.find_first_of("./ ") != std::string::npos)
           error(it->first, "node id '" + d.id + "' contains '.', '/' or a space", "use letters, digits and '_'");
@@ -175,7 +185,7 @@ class Parser {
         if (auto in = v["in"]; in && is_map(in, "'in'")) {
           unique_keys(in, "input port", "node '" + d.id + "'", "connect each input port once");
           for (auto pit = in.begin(); pit != in.end(); ++pit)
-            d.in.push_back({pit->first.as<std::string>(), scalar(pit->second, "an input source"), loc(pit->second),
+            d.in.push_back({key_name(pit->first), scalar(pit->second, "an input source"), loc(pit->second),
                             loc(pit->first)});
         }
         if (v["params"]) d.params = params(v["params"], "node '" + d.id + "'");
@@ -186,7 +196,7 @@ class Parser {
       unique_keys(outs, "output name", "", "give every output its own name");
       for (auto it = outs.begin(); it != outs.end(); ++it) {
         OutputDecl d;
-        d.name = it->first.as<std::string>();
+        d.name = key_name(it->first);
         d.loc = loc(it->first);
         const YAML::Node v = it->second;  // a copy: `it->` is a proxy that dies with the statement
         if (v.IsScalar()) {  // short form: name: node.port
@@ -211,7 +221,7 @@ class Parser {
       unique_keys(vs, "variant name", "", "give every variant its own name");
       for (auto it = vs.begin(); it != vs.end(); ++it) {
         VariantDecl var;
-        var.name = it->first.as<std::string>();
+        var.name = key_name(it->first);
         var.loc = loc(it->first);
         if (var.name == "base") error(it->first, "'base' is the name of the graph as written", "pick another variant name");
         const YAML::Node v = it->second;  // a copy: `it->` is a proxy that dies with the statement
@@ -219,7 +229,7 @@ class Parser {
         unique_keys(v, "node", "variant '" + var.name + "'", "change each node once per variant, in one mapping");
         for (auto cit = v.begin(); cit != v.end(); ++cit) {
           NodeChange c;
-          c.node = cit->first.as<std::string>();
+          c.node = key_name(cit->first);
           c.loc = loc(cit->first);
           const YAML::Node cv = cit->second;  // a copy, as above
           if (!is_map(cv, "the change of node '" + c.node + "'")) continue;

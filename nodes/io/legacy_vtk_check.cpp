@@ -4,6 +4,7 @@
 #include <charconv>
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <optional>
 #include <string>
@@ -245,10 +246,18 @@ bool Scanner::data(const std::string& what, int line, const std::string& type, u
   if (binary_) {
     in_.skip(t->file_bytes ? *values * static_cast<u64>(t->file_bytes) : (*values + 7) / 8);
   } else {
+    // Every value must be a number: VTK's operator>> stops at the first word that is not and then reads
+    // the following sections from a failed stream (a null-pointer write in ReadCellsLegacy, found by fuzzing).
     std::string token;
-    for (u64 i = 0; i < *values; ++i)
+    for (u64 i = 0; i < *values; ++i) {
       if (!in_.token(token))
         fail(line, "the file ends after " + std::to_string(i) + " of the " + std::to_string(*values) + " numbers of " + what);
+      char* end = nullptr;
+      std::strtod(token.c_str(), &end);
+      if (token.empty() || end != token.c_str() + token.size())
+        fail(line, what + ": value " + std::to_string(i + 1) + " of " + std::to_string(*values) + " is '" + token.substr(0, 40) +
+                       "', not a number");
+    }
   }
   metadata();
   return true;

@@ -169,6 +169,19 @@ TEST_CASE("a node id with a dot is refused", "[graph_parse]") {
                                "help: use letters, digits and '_'");
 }
 
+TEST_CASE("a list used as a mapping key is an error at its position, not a crash", "[graph_parse]") {
+  TempDir dir;
+  // Found by fuzz_graph: yaml-cpp's conversion of such a key threw out of the parser.
+  auto g = write_yaml(dir, "g.yaml",
+                      "morphflow: 1\n"
+                      "nodes:\n"
+                      "  a: {type: test.count, ? [x, y] : 1}\n");
+  auto d = only_error(g);
+  CHECK(d.loc.line == 3);
+  CHECK(d.message == "a key must be a plain name, not a list or mapping");
+  CHECK(d.help == "write the key as a single word, e.g. sigma_mm: 2");
+}
+
 TEST_CASE("a missing graph file is one clear error", "[graph_parse]") {
   TempDir dir;
   const auto g = dir / "nowhere.yaml";

@@ -82,6 +82,10 @@ TEST_CASE("a legacy .vtk cell list that VTK would walk past is refused", "[io][v
     write_text(dir / "bad.vtk", text);
     return mesh_error(dir / "bad.vtk");
   };
+  // A word among the numbers: VTK's reads failed silently and it then wrote through a null pointer
+  // (found by fuzz_legacy_vtk: a point list one short, "CELLS2 1 0" taken as three coordinates).
+  CHECK(error_for(replaced(kHex, "0 1 1\nCELLS 1 9", "0 1\nCELLS2 1 0\nCELLS 1 9")) ==
+        path + ":5: POINTS 8 float: value 24 of 24 is 'CELLS2', not a number");
   // Before 5.0: a node count per cell; VTK read and wrote past its buffers.
   CHECK(error_for(replaced(kHex, "\n8 0 1", "\n80 0 1")) == path + ":7: CELLS 1 9: cell 1 has 80 nodes, but 8 numbers are left in the list");
   CHECK(error_for(replaced(kHex, "CELLS 1 9", "CELLS 2 9")) == path + ":7: CELLS 2 9: cell 2 starts after the 9 numbers");
