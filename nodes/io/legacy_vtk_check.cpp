@@ -161,7 +161,8 @@ class Scanner {
   Cursor in_;
   bool binary_ = false;
   int major_version_ = 0;
-  std::optional<std::pair<u64, int>> cells_, types_;  // cell counts of CELLS and CELL_TYPES, and their lines
+  std::optional<std::pair<u64, int>> cells_, types_;
+  u64 points_ = 0;  // cell counts of CELLS and CELL_TYPES, and their lines
 
   [[noreturn]] void fail(int line, const std::string& what) const {
     throw Error(path_.string() + ":" + std::to_string(line) + ": " + what, kCorrupt);
@@ -445,6 +446,7 @@ void Scanner::run() {
       if (!field(line)) break;
     } else if (k.rfind("points", 0) == 0) {
       const u64 n = count("POINTS", line);
+      points_ = n;
       std::string type;
       if (!in_.token(type)) fail(line, "the file ends in the middle of POINTS");
       if (!data("POINTS " + std::to_string(n) + " " + type, line, type, n, 3)) break;
@@ -459,6 +461,11 @@ void Scanner::run() {
       break;
     }
   }
+  // VTK dereferences the cell arrays of an unstructured grid with points without checking them (a null
+  // read in ReadMeshSimple when a file has POINTS but no CELLS, found by fuzz_legacy_vtk).
+  if (points_ > 0 && (!cells_ || !types_))
+    fail(line, std::string("the unstructured grid has no ") + (!cells_ ? "CELLS" : "CELL_TYPES") +
+                   " section before its point or cell data");
   // VTK takes one type per cell from CELL_TYPES and reads past its end when there are fewer.
   if (cells_ && types_ && cells_->first != types_->first)
     fail(types_->second, "CELL_TYPES " + std::to_string(types_->first) + " does not match the " + std::to_string(cells_->first) +

@@ -25,7 +25,8 @@ struct WorkingImages {
   std::unique_ptr<Image> mask;
 };
 
-Image smoothed_resample(const Image& img, const Grid& target_spacing_like, double spacing) {
+// `img` anti-aliased and resampled at `spacing` (never finer than its own) over its whole extent.
+Image smoothed_resample(const Image& img, double spacing) {
   std::array<double, 3> sigma, s;
   Grid g = img.grid;
   for (int a = 0; a < 3; ++a) {
@@ -37,14 +38,13 @@ Image smoothed_resample(const Image& img, const Grid& target_spacing_like, doubl
       g.spacing[a] = s[a];
     }
   }
-  (void)target_spacing_like;
   return warp_image(gaussian_blur(img, sigma), g, Transform(), Interpolation::Linear, 0.0f);
 }
 
 WorkingImages working_images(const FfdLevelIn& in, double spacing) {
   WorkingImages w;
-  w.fixed = smoothed_resample(*in.fixed, in.fixed->grid, spacing);
-  w.moving = smoothed_resample(*in.moving, in.moving->grid, spacing);
+  w.fixed = smoothed_resample(*in.fixed, spacing);
+  w.moving = smoothed_resample(*in.moving, spacing);
   if (in.fixed_mask) {
     w.mask = std::make_unique<Image>(warp_image(*in.fixed_mask, w.fixed.grid, Transform(), Interpolation::Linear, 0.0f));
     if (std::none_of(w.mask->data.begin(), w.mask->data.end(), [](float v) { return v > 0.5f; }))

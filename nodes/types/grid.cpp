@@ -53,6 +53,13 @@ Grid Grid::decode(ByteReader& r) {
   g.spacing = r.get<decltype(g.spacing)>();
   g.origin = r.get<decltype(g.origin)>();
   g.direction = r.get<decltype(g.direction)>();
+  // A damaged or hostile value must not reach voxel_count(), whose product would overflow.
+  std::uint64_t voxels = 1;
+  for (auto d : g.dims)
+    if (d < 0 || __builtin_mul_overflow(voxels, static_cast<std::uint64_t>(d), &voxels) || voxels > (std::uint64_t{1} << 48))
+      throw Error("an encoded grid has impossible dimensions " + std::to_string(g.dims[0]) + " x " + std::to_string(g.dims[1]) +
+                      " x " + std::to_string(g.dims[2]),
+                  "the value is damaged; recompute it or export the file again");
   return g;
 }
 

@@ -86,6 +86,9 @@ TEST_CASE("a legacy .vtk cell list that VTK would walk past is refused", "[io][v
   // (found by fuzz_legacy_vtk: a point list one short, "CELLS2 1 0" taken as three coordinates).
   CHECK(error_for(replaced(kHex, "0 1 1\nCELLS 1 9", "0 1\nCELLS2 1 0\nCELLS 1 9")) ==
         path + ":5: POINTS 8 float: value 24 of 24 is 'CELLS2', not a number");
+  // POINTS but no CELLS: VTK read through a null pointer (found by fuzz_legacy_vtk).
+  CHECK(error_for(replaced(kHex, "CELLS 1 9\n8 0 1 2 3 4 5 6 7\nCELL_TYPES 1\n12\n", "")) ==
+        path + ":7: the unstructured grid has no CELLS section before its point or cell data");
   // Before 5.0: a node count per cell; VTK read and wrote past its buffers.
   CHECK(error_for(replaced(kHex, "\n8 0 1", "\n80 0 1")) == path + ":7: CELLS 1 9: cell 1 has 80 nodes, but 8 numbers are left in the list");
   CHECK(error_for(replaced(kHex, "CELLS 1 9", "CELLS 2 9")) == path + ":7: CELLS 2 9: cell 2 starts after the 9 numbers");

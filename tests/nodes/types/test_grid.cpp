@@ -53,3 +53,22 @@ TEST_CASE("the refusal says which part of the geometry differs", "[grid]") {
 
 }  // namespace
 }  // namespace mf
+
+namespace mf {
+
+TEST_CASE("decoding a grid whose dimensions would overflow the voxel count is refused", "[grid]") {
+  // Found by fuzz_mfv: voxel_count() multiplied them as signed integers (undefined behaviour).
+  ByteWriter w;
+  w.put(std::array<std::int64_t, 3>{4, 8102099357864587268, 0});
+  w.put(std::array<double, 3>{1, 1, 1});
+  w.put(std::array<double, 3>{0, 0, 0});
+  w.put(std::array<double, 9>{1, 0, 0, 0, 1, 0, 0, 0, 1});
+  ByteReader r(w.buffer());
+  CHECK_THROWS_WITH(Grid::decode(r), "an encoded grid has impossible dimensions 4 x 8102099357864587268 x 0");
+  ByteWriter ok;
+  grid_of(3, 4, 5).encode(ok);
+  ByteReader r2(ok.buffer());
+  CHECK(Grid::decode(r2).dims == std::array<std::int64_t, 3>{3, 4, 5});
+}
+
+}  // namespace mf
