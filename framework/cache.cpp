@@ -80,7 +80,14 @@ std::optional<CacheEntry> read_header(const fs::path& path, std::string& problem
     CacheEntry e;
     e.node_type = r.get_str();
     e.node_version = r.get<std::int32_t>();
-    e.outputs.resize(r.get<std::uint64_t>());
+    // Counts are bounded by the header's own length before anything is sized by them (a damaged header
+    // must read as corrupt, not as std::length_error).
+    auto count = [&] {
+      const auto n = r.get<std::uint64_t>();
+      if (n > header_len) throw std::runtime_error("encoded value is truncated");
+      return n;
+    };
+    e.outputs.resize(count());
     std::uint64_t end = 16 + header_len + 8;
     for (auto& o : e.outputs) {
       o.name = r.get_str();
@@ -91,7 +98,7 @@ std::optional<CacheEntry> read_header(const fs::path& path, std::string& problem
       o.packed_size = r.get<std::uint64_t>();
       o.raw_size = r.get<std::uint64_t>();
       o.checksum = r.get<std::uint64_t>();
-      o.numbers.resize(r.get<std::uint64_t>());
+      o.numbers.resize(count());
       for (auto& n : o.numbers) {
         n.name = r.get_str();
         n.value = r.get<double>();

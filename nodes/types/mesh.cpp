@@ -102,11 +102,16 @@ void encode_arrays(ByteWriter& w, const std::vector<DataArray>& arrays) {
   }
 }
 std::vector<DataArray> decode_arrays(ByteReader& r) {
-  std::vector<DataArray> arrays(r.get<std::uint64_t>());
-  for (auto& a : arrays) {
+  // The count comes from the bytes: grow one array at a time, so a damaged count fails as "truncated"
+  // at the first missing array instead of sizing a vector by it (std::length_error, found by fuzz_mfv).
+  const auto n = r.get<std::uint64_t>();
+  std::vector<DataArray> arrays;
+  for (std::uint64_t i = 0; i < n; ++i) {
+    DataArray a;
     a.name = r.get_str();
     a.components = r.get<std::int32_t>();
     a.values = r.get_vec<double>();
+    arrays.push_back(std::move(a));
   }
   return arrays;
 }
