@@ -43,11 +43,43 @@ Taps taps(double t, std::int64_t dim, bool derivative) {
   return a;
 }
 
+// Interior fast path (every tap inside the lattice, no axis of one control point): the sums factor per
+// axis, so each lattice row of 4 control points is reduced along x once and then weighted along y and z.
+// Most of a registration's samples take it; the general code below handles borders and 2D lattices.
+bool interior(const std::array<double, 3>& t, const std::array<std::int64_t, 3>& d, std::array<std::int64_t, 3>& first,
+              std::array<double, 3>& frac) {
+  for (int a = 0; a < 3; ++a) {
+    const double f = std::floor(t[a]);
+    first[a] = static_cast<std::int64_t>(f) - 1;
+    frac[a] = t[a] - f;
+    if (d[a] < 4 || first[a] < 0 || first[a] + 3 >= d[a]) return false;
+  }
+  return true;
+}
+
 }  // namespace
 
 std::array<double, 3> BSplineField::displacement(const IndexMap& map, const std::array<double, 3>& x) const {
   const auto t = map(x);
   const auto& d = lattice.dims;
+  std::array<std::int64_t, 3> first;
+  std::array<double, 3> frac;
+  if (interior(t, d, first, frac)) {
+    const auto wx = bspline_weights(frac[0]), wy = bspline_weights(frac[1]), wz = bspline_weights(frac[2]);
+    const std::size_t sy = 3 * static_cast<std::size_t>(d[0]), sz = sy * static_cast<std::size_t>(d[1]);
+    const double* base = &coefficients[3 * static_cast<std::size_t>(first[0] + d[0] * (first[1] + d[1] * first[2]))];
+    double u0 = 0, u1 = 0, u2 = 0;
+    for (int k = 0; k < 4; ++k)
+      for (int j = 0; j < 4; ++j) {
+        const double* c = base + k * sz + j * sy;
+        const double r0 = wx[0] * c[0] + wx[1] * c[3] + wx[2] * c[6] + wx[3] * c[9];
+        const double r1 = wx[0] * c[1] + wx[1] * c[4] + wx[2] * c[7] + wx[3] * c[10];
+        const double r2 = wx[0] * c[2] + wx[1] * c[5] + wx[2] * c[8] + wx[3] * c[11];
+        const double w = wy[j] * wz[k];
+        u0 += w * r0, u1 += w * r1, u2 += w * r2;
+      }
+    return {u0, u1, u2};
+  }
   const Taps a = taps(t[0], d[0], false), b = taps(t[1], d[1], false), c = taps(t[2], d[2], false);
   std::array<double, 3> u{0, 0, 0};
   for (int k = 0; k < c.count; ++k) {
@@ -76,24 +108,47 @@ std::array<double, 3> BSplineField::displacement_and_gradient(const IndexMap& ma
                                                               std::array<double, 9>& gradient) const {
   const auto t = map(x);
   const auto& d = lattice.dims;
-  const Taps a = taps(t[0], d[0], true), b = taps(t[1], d[1], true), c = taps(t[2], d[2], true);
   std::array<double, 3> u{0, 0, 0};
   double du_dt[3][3] = {};  // du_r / dt_axis
-  for (int k = 0; k < c.count; ++k) {
-    const std::int64_t kk = c.first + k;
-    if (kk < 0 || kk >= d[2]) continue;
-    for (int j = 0; j < b.count; ++j) {
-      const std::int64_t jj = b.first + j;
-      if (jj < 0 || jj >= d[1]) continue;
-      for (int i = 0; i < a.count; ++i) {
-        const std::int64_t ii = a.first + i;
-        if (ii < 0 || ii >= d[0]) continue;
-        const double* cp = &coefficients[3 * static_cast<std::size_t>(ii + d[0] * (jj + d[1] * kk))];
-        const double w = a.w[i] * b.w[j] * c.w[k];
-        const double wt[3] = {a.dw[i] * b.w[j] * c.w[k], a.w[i] * b.dw[j] * c.w[k], a.w[i] * b.w[j] * c.dw[k]};
+  std::array<std::int64_t, 3> first;
+  std::array<double, 3> frac;
+  if (interior(t, d, first, frac)) {
+    const auto wx = bspline_weights(frac[0]), wy = bspline_weights(frac[1]), wz = bspline_weights(frac[2]);
+    const auto dx = bspline_derivative_weights(frac[0]), dy = bspline_derivative_weights(frac[1]),
+               dz = bspline_derivative_weights(frac[2]);
+    const std::size_t sy = 3 * static_cast<std::size_t>(d[0]), sz = sy * static_cast<std::size_t>(d[1]);
+    const double* base = &coefficients[3 * static_cast<std::size_t>(first[0] + d[0] * (first[1] + d[1] * first[2]))];
+    for (int k = 0; k < 4; ++k)
+      for (int j = 0; j < 4; ++j) {
+        const double* c = base + k * sz + j * sy;
+        const double w = wy[j] * wz[k], wdy = dy[j] * wz[k], wdz = wy[j] * dz[k];
         for (int r = 0; r < 3; ++r) {
-          u[r] += w * cp[r];
-          for (int ax = 0; ax < 3; ++ax) du_dt[r][ax] += wt[ax] * cp[r];
+          const double s = wx[0] * c[r] + wx[1] * c[3 + r] + wx[2] * c[6 + r] + wx[3] * c[9 + r];
+          const double ds = dx[0] * c[r] + dx[1] * c[3 + r] + dx[2] * c[6 + r] + dx[3] * c[9 + r];
+          u[r] += w * s;
+          du_dt[r][0] += w * ds;
+          du_dt[r][1] += wdy * s;
+          du_dt[r][2] += wdz * s;
+        }
+      }
+  } else {
+    const Taps a = taps(t[0], d[0], true), b = taps(t[1], d[1], true), c = taps(t[2], d[2], true);
+    for (int k = 0; k < c.count; ++k) {
+      const std::int64_t kk = c.first + k;
+      if (kk < 0 || kk >= d[2]) continue;
+      for (int j = 0; j < b.count; ++j) {
+        const std::int64_t jj = b.first + j;
+        if (jj < 0 || jj >= d[1]) continue;
+        for (int i = 0; i < a.count; ++i) {
+          const std::int64_t ii = a.first + i;
+          if (ii < 0 || ii >= d[0]) continue;
+          const double* cp = &coefficients[3 * static_cast<std::size_t>(ii + d[0] * (jj + d[1] * kk))];
+          const double w = a.w[i] * b.w[j] * c.w[k];
+          const double wt[3] = {a.dw[i] * b.w[j] * c.w[k], a.w[i] * b.dw[j] * c.w[k], a.w[i] * b.w[j] * c.dw[k]};
+          for (int r = 0; r < 3; ++r) {
+            u[r] += w * cp[r];
+            for (int ax = 0; ax < 3; ++ax) du_dt[r][ax] += wt[ax] * cp[r];
+          }
         }
       }
     }
