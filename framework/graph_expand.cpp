@@ -267,7 +267,12 @@ bool Expander::check_params(const NodeDecl& decl, const Instance& inst, const st
 }
 
 bool Expander::expand_subgraph(Scope& scope, const NodeDecl& decl) {
-  fs::path file = fs::weakly_canonical(scope.doc->file.parent_path() / decl.graph_file);
+  std::string bad;
+  fs::path file = resolve_path(scope.doc->file.parent_path() / decl.graph_file, bad);
+  if (!bad.empty()) {
+    error(decl.type_loc, "subgraph file '" + decl.graph_file + "' cannot be used: " + bad, "the path is relative to the graph file that uses it");
+    return false;
+  }
   if (std::count(scope.files.begin(), scope.files.end(), file)) {
     error(decl.type_loc, "graph '" + decl.graph_file + "' includes itself", "a subgraph cannot contain its own file");
     return false;
@@ -323,7 +328,13 @@ bool Expander::expand_subgraph(Scope& scope, const NodeDecl& decl) {
       ok = false;
       continue;
     }
-    fs::path path = fs::weakly_canonical(sub.file.parent_path() / d.default_path);
+    std::string bad;
+    fs::path path = resolve_path(sub.file.parent_path() / d.default_path, bad);
+    if (!bad.empty()) {
+      error(d.path_loc, "default file of input '" + d.name + "' cannot be used: " + bad, "connect the input in the parent graph or fix the path");
+      ok = false;
+      continue;
+    }
     if (!fs::exists(path)) {
       error(d.path_loc, "default file of input '" + d.name + "' does not exist: " + path.string(),
             "connect the input in the parent graph or fix the path");

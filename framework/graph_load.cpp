@@ -113,7 +113,8 @@ class Loader {
  public:
   Loader(const Registry& registry, const fs::path& graph_file, const Overrides& overrides)
       : reg_(registry), overrides_(overrides), ex_(registry, pipe_, diags_) {
-    pipe_.graph_file = fs::weakly_canonical(fs::absolute(graph_file));
+    std::string ignored;  // a graph file the system cannot resolve fails to open, with the system's reason
+    pipe_.graph_file = resolve_path(graph_file, ignored);
     doc_ = parse_graph_file(pipe_.graph_file, diags_);
   }
 
@@ -200,7 +201,13 @@ class Loader {
         diags_.push_back({in.loc, "graph input '" + in.name + "' has no file", "pass --input " + in.name + "=PATH or give it a 'default:'"});
         continue;
       }
-      path = fs::weakly_canonical(path);
+      std::string bad;
+      path = resolve_path(path, bad);
+      if (!bad.empty()) {
+        diags_.push_back({where, "input path of '" + in.name + "' cannot be used: " + bad + ": " + path.string(),
+                          "check the path, or pass --input " + in.name + "=PATH"});
+        continue;
+      }
       if (!fs::exists(path)) {
         diags_.push_back({where, "input file of '" + in.name + "' does not exist: " + path.string(),
                           "check the path, or pass --input " + in.name + "=PATH"});
@@ -254,7 +261,13 @@ class Loader {
     }
     if (!slot.path.empty()) {
       if (several) slot.path = with_variant_folder(slot.path, variant);
-      slot.path = fs::weakly_canonical(slot.path);
+      std::string bad;
+      slot.path = resolve_path(slot.path, bad);
+      if (!bad.empty()) {
+        diags_.push_back({slot.path_loc, "output path of '" + o.name + "' cannot be used: " + bad + ": " + slot.path.string(),
+                          "give a shorter or valid path, or pass --output " + o.name + "=PATH"});
+        return;
+      }
       auto type = pipe_.source_type(s);
       if (!reg_.writer_for(type, slot.path)) {
         std::string exts;

@@ -49,6 +49,15 @@ bool path_has_extension(const std::filesystem::path& path, const std::string& ex
   return name.size() > extension.size() && name.compare(name.size() - extension.size(), extension.size(), extension) == 0;
 }
 
+std::filesystem::path resolve_path(const std::filesystem::path& path, std::string& error) {
+  std::error_code ec;
+  auto resolved = std::filesystem::weakly_canonical(path, ec);
+  if (!ec) return resolved;
+  error = ec.message();
+  auto absolute = std::filesystem::absolute(path, ec);
+  return (ec ? path : absolute).lexically_normal();
+}
+
 namespace {
 // The longest extension of the file name that an item (of `type`, when given) declares; 0 if none.
 template <class T>

@@ -104,6 +104,11 @@ class Registry {
 /// content whatever their name (`type` empty: every type).
 std::string readable_formats(const Registry& registry, const std::string& type = {});
 
+/// `path` made absolute and normal, its existing parts' links resolved (std::filesystem::weakly_canonical);
+/// when the system refuses the path (a name longer than the file system allows, a loop of links), the
+/// reason goes to `error` and the path is returned made absolute and lexically normal.
+std::filesystem::path resolve_path(const std::filesystem::path& path, std::string& error);
+
 /// True when the path's file name ends in `extension` (lowercase, e.g. ".nii.gz"), ignoring case.
 bool path_has_extension(const std::filesystem::path& path, const std::string& extension);
 

@@ -160,6 +160,23 @@ TEST_CASE("a missing input file is reported at its path", "[graph_load]") {
                                    (dir / "data/missing.mfv").string() + "\nhelp: check the path, or pass --input img=PATH");
 }
 
+TEST_CASE("a path the system refuses (a name over 255 bytes) is a positioned error, not a crash", "[graph_load]") {
+  TempDir dir;
+  const std::string longname(300, 'x');
+  auto in = write_yaml(dir, "in.yaml",
+                       "morphflow: 1\n"
+                       "inputs:\n"
+                       "  img: {type: image, default: " + longname + ".mfv}\n"
+                       "nodes:\n"
+                       "  s: {type: image.smooth, in: {image: img}}\n");
+  CHECK(only_error(in).str() == "error: " + where(in, 3, 31) + ": input path of 'img' cannot be used: File name too long: " +
+                                    (dir / (longname + ".mfv")).string() + "\nhelp: check the path, or pass --input img=PATH");
+  auto out = write_yaml(dir, "out.yaml",
+                        std::string(kHead) + "outputs:\n  img: {from: p.image, path: " + longname + ".mfv}\n");
+  CHECK(only_error(out).str() == "error: " + where(out, 5, 30) + ": output path of 'img' cannot be used: File name too long: " +
+                                     (dir / (longname + ".mfv")).string() + "\nhelp: give a shorter or valid path, or pass --output img=PATH");
+}
+
 TEST_CASE("an input without a file and one of an unknown type are reported", "[graph_load]") {
   TempDir dir;
   auto g = write_yaml(dir, "g.yaml",
