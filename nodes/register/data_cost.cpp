@@ -10,25 +10,39 @@ namespace mf::nodes::registration {
 
 namespace {
 
-// The working-grid voxels of control point p's cell, as index boxes (lattice axes need not align with the
-// image's, so the cell's corners are mapped and their bounding box taken, then filtered exactly).
-struct Cell {
+// The working-grid voxels within `support` spacings of control point p, and their B-spline weights (lattice
+// axes need not align with the image's, so the window's corners are mapped and their bounding box taken,
+// then filtered exactly).
+struct Window {
   std::vector<std::int64_t> voxels;
+  std::vector<float> weights;
+  std::int64_t box_lo[3], box_hi[3];  ///< the voxels' index bounding box
 };
 
-void collect_cell(const Grid& g, const Grid& lattice, const IndexMap& to_lattice, std::int64_t p, const Image* mask, Cell& cell) {
+// The centred cubic B-spline basis (2/3 at 0, 1/6 at +-1, 0 beyond +-2).
+double bspline_basis(double x) {
+  x = std::abs(x);
+  if (x >= 2) return 0;
+  if (x >= 1) return (2 - x) * (2 - x) * (2 - x) / 6;
+  return 2.0 / 3 - x * x + x * x * x / 2;
+}
+
+void collect_window(const Grid& g, const Grid& lattice, const IndexMap& to_lattice, std::int64_t p, const Image* mask,
+                    double support, Window& win) {
   const std::int64_t li = p % lattice.dims[0], lj = (p / lattice.dims[0]) % lattice.dims[1], lk = p / (lattice.dims[0] * lattice.dims[1]);
   const std::array<double, 3> c{double(li), double(lj), double(lk)};
   std::array<double, 3> lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
   for (int corner = 0; corner < 8; ++corner) {
     std::array<double, 3> t = c;
     for (int a = 0; a < 3; ++a)
-      if (lattice.dims[a] > 1) t[a] += ((corner >> a) & 1) ? 0.5 : -0.5;
+      if (lattice.dims[a] > 1) t[a] += ((corner >> a) & 1) ? support : -support;
     const auto ijk = g.to_index(lattice.to_world(t));
     for (int a = 0; a < 3; ++a) lo[a] = std::min(lo[a], ijk[a]), hi[a] = std::max(hi[a], ijk[a]);
   }
-  cell.voxels.clear();
-  std::int64_t b0[3], b1[3];
+  win.voxels.clear();
+  win.weights.clear();
+  std::int64_t* b0 = win.box_lo;
+  std::int64_t* b1 = win.box_hi;
   for (int a = 0; a < 3; ++a) {
     b0[a] = std::max<std::int64_t>(0, static_cast<std::int64_t>(std::ceil(lo[a] - 1e-9)));
     b1[a] = std::min<std::int64_t>(g.dims[a] - 1, static_cast<std::int64_t>(std::floor(hi[a] + 1e-9)));
@@ -37,24 +51,54 @@ void collect_cell(const Grid& g, const Grid& lattice, const IndexMap& to_lattice
     for (std::int64_t j = b0[1]; j <= b1[1]; ++j)
       for (std::int64_t i = b0[0]; i <= b1[0]; ++i) {
         const auto t = to_lattice(g.to_world({double(i), double(j), double(k)}));
-        bool inside = true;
+        double w = 1;
         for (int a = 0; a < 3; ++a)
-          if (lattice.dims[a] > 1) inside = inside && t[a] >= c[a] - 0.5 && t[a] < c[a] + 0.5;
+          if (lattice.dims[a] > 1) {
+            const double off = t[a] - c[a];
+            if (off < -support || off >= support) w = 0;
+            else w *= bspline_basis(off);
+          }
         const std::int64_t v = g.index(i, j, k);
-        if (inside && (!mask || mask->data[v] > 0.5f)) cell.voxels.push_back(v);
+        if (w > 0 && (!mask || mask->data[v] > 0.5f)) win.voxels.push_back(v), win.weights.push_back(static_cast<float>(w));
       }
 }
 
-double cell_nmi(const std::vector<float>& f, const std::vector<float>& m, float flo, float fhi, float mlo, float mhi) {
+// Weighted costs of fixed samples f against moving samples m (weights w, summing to sum_w).
+double weighted_cost(Metric metric, const std::vector<float>& f, const std::vector<float>& m, const std::vector<float>& w,
+                     double sum_w) {
+  const std::size_t n = f.size();
+  if (metric == Metric::Sad || metric == Metric::Ssd) {
+    double s = 0;
+    if (metric == Metric::Sad)
+      for (std::size_t i = 0; i < n; ++i) s += w[i] * std::abs(f[i] - m[i]);
+    else
+      for (std::size_t i = 0; i < n; ++i) s += w[i] * (f[i] - m[i]) * (f[i] - m[i]);
+    return s / sum_w;
+  }
+  // ncc
+  double mf = 0, mm = 0;
+  for (std::size_t i = 0; i < n; ++i) mf += w[i] * f[i], mm += w[i] * m[i];
+  mf /= sum_w, mm /= sum_w;
+  double sff = 0, smm = 0, sfm = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double a = f[i] - mf, b = m[i] - mm;
+    sff += w[i] * a * a, smm += w[i] * b * b, sfm += w[i] * a * b;
+  }
+  return sff > 0 && smm > 0 ? -sfm / std::sqrt(sff * smm) : 0.0;
+}
+
+double window_nmi(const std::vector<float>& f, const std::vector<float>& m, const std::vector<float>& w, float flo, float fhi,
+                  float mlo, float mhi) {
   constexpr int kBins = 16;
   double joint[kBins][kBins] = {}, pf[kBins] = {}, pm[kBins] = {};
   const double fs = kBins / std::max(1e-6f, fhi - flo), ms = kBins / std::max(1e-6f, mhi - mlo);
   for (std::size_t i = 0; i < f.size(); ++i) {
     const int a = std::clamp(static_cast<int>((f[i] - flo) * fs), 0, kBins - 1);
     const int b = std::clamp(static_cast<int>((m[i] - mlo) * ms), 0, kBins - 1);
-    joint[a][b] += 1;
+    joint[a][b] += w[i];
   }
-  const double n = static_cast<double>(f.size());
+  double n = 0;
+  for (float x : w) n += x;
   double hf = 0, hm = 0, hj = 0;
   for (int a = 0; a < kBins; ++a)
     for (int b = 0; b < kBins; ++b) {
@@ -69,10 +113,52 @@ double cell_nmi(const std::vector<float>& f, const std::vector<float>& m, float 
   return hj > 0 ? -(hf + hm) / hj : -2.0;
 }
 
+// A label's shift in working-grid index units, split for trilinear sampling: every window voxel is an
+// integer index, so all share one set of 8 weights and offsets (the fast path samples without clamping).
+struct Shift {
+  std::array<double, 3> index;
+  std::int64_t floor[3];
+  bool has_upper[3];  ///< the +1 tap along the axis carries weight
+  float weight[8];
+  std::int64_t offset[8];
+};
+
+Shift make_shift(const std::array<double, 3>& index, const Grid& g) {
+  Shift s;
+  s.index = index;
+  double frac[3];
+  for (int a = 0; a < 3; ++a) {
+    const double f = std::floor(index[a]);
+    s.floor[a] = static_cast<std::int64_t>(f);
+    frac[a] = index[a] - f;
+    s.has_upper[a] = frac[a] > 0;
+  }
+  const std::int64_t sx = 1, sy = g.dims[0], sz = g.dims[0] * g.dims[1];
+  for (int c = 0; c < 8; ++c) {
+    double w = 1;
+    std::int64_t off = s.floor[0] * sx + s.floor[1] * sy + s.floor[2] * sz;
+    for (int a = 0; a < 3; ++a) {
+      const bool up = (c >> a) & 1;
+      w *= up ? frac[a] : 1 - frac[a];
+      if (up && s.has_upper[a]) off += a == 0 ? sx : a == 1 ? sy : sz;
+    }
+    s.weight[c] = static_cast<float>(w);
+    s.offset[c] = off;
+  }
+  return s;
+}
+
+// Whether every voxel of the window, shifted, has its 8 taps inside the grid.
+bool shift_inside(const Window& win, const Shift& s, const Grid& g) {
+  for (int a = 0; a < 3; ++a)
+    if (win.box_lo[a] + s.floor[a] < 0 || win.box_hi[a] + s.floor[a] + (s.has_upper[a] ? 1 : 0) > g.dims[a] - 1) return false;
+  return true;
+}
+
 }  // namespace
 
 std::vector<float> data_cost(const Image& fixed, const Image& warped, const Image* mask, const Grid& lattice,
-                             const std::vector<std::array<float, 3>>& labels, Metric metric) {
+                             const std::vector<std::array<float, 3>>& labels, Metric metric, double support) {
   const Grid& g = fixed.grid;
   const std::int64_t num_points = lattice.voxel_count();
   const int num_labels = static_cast<int>(labels.size());
@@ -82,38 +168,50 @@ std::vector<float> data_cost(const Image& fixed, const Image& warped, const Imag
   const auto [flo, fhi] = std::minmax_element(fixed.data.begin(), fixed.data.end());
   const auto [mlo, mhi] = std::minmax_element(warped.data.begin(), warped.data.end());
   // A label's shift in working-grid index units (the grid is linear, so the same everywhere).
-  std::vector<std::array<double, 3>> shift(labels.size());
+  std::vector<Shift> shift;
   const IndexMap to_index(g);
   const std::array<double, 3> zero = to_index(g.origin);
   for (int l = 0; l < num_labels; ++l) {
     const auto t = to_index({g.origin[0] + labels[l][0], g.origin[1] + labels[l][1], g.origin[2] + labels[l][2]});
-    for (int a = 0; a < 3; ++a) shift[l][a] = t[a] - zero[a];
+    shift.push_back(make_shift({t[0] - zero[0], t[1] - zero[1], t[2] - zero[2]}, g));
   }
+  const float* w_data = warped.data.data();
   parallel_for(0, num_points, 4, [&](std::int64_t lo, std::int64_t hi) {
-    Cell cell;
+    Window win;
     std::vector<float> f, m;
     std::vector<std::array<double, 3>> base;
     for (std::int64_t p = lo; p < hi; ++p) {
-      collect_cell(g, lattice, to_lattice, p, mask, cell);
-      if (cell.voxels.size() < 8) continue;
-      f.resize(cell.voxels.size());
-      m.resize(cell.voxels.size());
-      base.resize(cell.voxels.size());
-      for (std::size_t i = 0; i < cell.voxels.size(); ++i) {
-        const std::int64_t v = cell.voxels[i];
+      collect_window(g, lattice, to_lattice, p, mask, support, win);
+      if (win.voxels.size() < 8) continue;
+      f.resize(win.voxels.size());
+      m.resize(win.voxels.size());
+      base.resize(win.voxels.size());
+      double sum_w = 0;
+      for (float w : win.weights) sum_w += w;
+      for (std::size_t i = 0; i < win.voxels.size(); ++i) {
+        const std::int64_t v = win.voxels[i];
         f[i] = fixed.data[v];
         base[i] = {double(v % g.dims[0]), double((v / g.dims[0]) % g.dims[1]), double(v / (g.dims[0] * g.dims[1]))};
       }
       for (int l = 0; l < num_labels; ++l) {
-        // Beyond the grid the warped image continues as its border value (no artificial edge at the FOV).
-        for (std::size_t i = 0; i < base.size(); ++i) {
-          std::array<double, 3> q{base[i][0] + shift[l][0], base[i][1] + shift[l][1], base[i][2] + shift[l][2]};
-          for (int a = 0; a < 3; ++a) q[a] = std::clamp(q[a], 0.0, static_cast<double>(g.dims[a] - 1));
-          m[i] = sampler.at_index(q, 0.0f);
+        const Shift& sh = shift[l];
+        if (shift_inside(win, sh, g)) {
+          for (std::size_t i = 0; i < base.size(); ++i) {
+            const float* at = w_data + win.voxels[i];
+            float v = 0;
+            for (int c = 0; c < 8; ++c) v += sh.weight[c] * at[sh.offset[c]];
+            m[i] = v;
+          }
+        } else {
+          // Beyond the grid the warped image continues as its border value (no artificial edge at the FOV).
+          for (std::size_t i = 0; i < base.size(); ++i) {
+            std::array<double, 3> q{base[i][0] + sh.index[0], base[i][1] + sh.index[1], base[i][2] + sh.index[2]};
+            for (int a = 0; a < 3; ++a) q[a] = std::clamp(q[a], 0.0, static_cast<double>(g.dims[a] - 1));
+            m[i] = sampler.at_index(q, 0.0f);
+          }
         }
-        double c = 0;
-        if (metric == Metric::Nmi) c = cell_nmi(f, m, *flo, *fhi, *mlo, *mhi);
-        else c = metric_cost(metric, f, m, nullptr);
+        const double c = metric == Metric::Nmi ? window_nmi(f, m, win.weights, *flo, *fhi, *mlo, *mhi)
+                                               : weighted_cost(metric, f, m, win.weights, sum_w);
         unary[static_cast<std::size_t>(p * num_labels + l)] = static_cast<float>(c);
       }
     }

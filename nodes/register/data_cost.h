@@ -9,12 +9,15 @@
 
 namespace mf::nodes::registration {
 
-/// unary[p * L + l] = metric of fixed(x) against warped(x + d_l) over the working-grid voxels x within half
-/// a control spacing of control point p along each lattice axis (inside the mask, when given): sad/ssd as
-/// the mean, ncc as -correlation, nmi as -NMI of a 16-bin joint histogram of the cell. `fixed`, `warped`
-/// and `mask` share one grid. Control points whose cell holds too few voxels (< 8) get zero cost for every
-/// label, so the smoothness alone decides them. Parallel over control points.
+/// unary[p * L + l] = metric of fixed(x) against warped(x + d_l) over the working-grid voxels x within
+/// `support` control spacings of control point p along each lattice axis (inside the mask, when given),
+/// each voxel weighted by the cubic B-spline basis of its offset from p (how much p's coefficient moves
+/// it; Glocker et al. 2008): sad/ssd as the weighted mean, ncc as -weighted correlation, nmi as -NMI of a
+/// 16-bin weighted joint histogram. support 0.5 is p's own cell; 1 or more lets a point on a sharp edge see
+/// the texture that fixes its motion along the edge (the aperture problem). `fixed`, `warped` and `mask`
+/// share one grid. Control points whose window holds too few voxels (< 8) get zero cost for every label,
+/// so the smoothness alone decides them. Parallel over control points.
 std::vector<float> data_cost(const Image& fixed, const Image& warped, const Image* mask, const Grid& lattice,
-                             const std::vector<std::array<float, 3>>& labels, Metric metric);
+                             const std::vector<std::array<float, 3>>& labels, Metric metric, double support = 0.5);
 
 }  // namespace mf::nodes::registration

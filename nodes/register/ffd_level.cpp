@@ -151,7 +151,7 @@ FfdLevelOut ffd_level_run(const FfdLevelIn& in, const FfdLevelParams& p, const C
     Mrf mrf;
     mrf.graph = graph;
     mrf.num_labels = static_cast<int>(labels.size());
-    mrf.unary = data_cost(w.fixed, warped_w, w.mask.get(), lattice, labels, metric);
+    mrf.unary = data_cost(w.fixed, warped_w, w.mask.get(), lattice, labels, metric, p.support);
     DisplacementPairwise pair;
     pair.labels = labels;
     pair.node_offset = nonrigid_offsets(*total, lattice);
@@ -187,7 +187,7 @@ FfdLevelOut ffd_level_run(const FfdLevelIn& in, const FfdLevelParams& p, const C
 }
 
 NodeType ffd_level_node() {
-  return NodeSpec<FfdLevelIn, FfdLevelOut, FfdLevelParams>("register.ffd_level", 1)
+  return NodeSpec<FfdLevelIn, FfdLevelOut, FfdLevelParams>("register.ffd_level", 2)
       .doc("One cubic B-spline control-grid level: each cycle labels every control point with one of 6n+1 axis "
            "displacements (an MRF solved by TRW-S) and composes the resulting elementary FFD onto the transform.")
       .input("fixed", &FfdLevelIn::fixed, "the atlas image")
@@ -206,6 +206,8 @@ NodeType ffd_level_node() {
       .param("lambda", &FfdLevelParams::lambda, "", at_least(0.0), "smoothness weight on |u_p - u_q|^2 / spacing^2")
       .choice("metric", &FfdLevelParams::metric, {"sad", "ssd", "ncc", "nmi"}, "data cost per control-point cell")
       .choice("solver", &FfdLevelParams::solver, {"trws", "tree"}, "TRW-S on the grid, or exact DP on its spanning tree")
+      .param("support", &FfdLevelParams::support, "", in_range(0.5, 2.0),
+             "half-width of each control point's data window in spacings, B-spline weighted (0.5: its cell)")
       .param("working_spacing_mm", &FfdLevelParams::working_spacing_mm, "mm", in_range(0.0, 100.0),
              "voxel size of the data cost; 0 = max(fixed spacing, spacing_mm / 5)")
       .param("solver_iterations", &FfdLevelParams::solver_iterations, "", in_range(1, 1000), "TRW-S iterations at most")

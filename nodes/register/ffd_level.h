@@ -31,6 +31,7 @@ struct FfdLevelParams {
   double lambda = 1.0;              ///< smoothness weight: lambda * |u_p - u_q|^2 / spacing^2 per edge
   std::string metric = "sad";
   std::string solver = "trws";
+  double support = 0.5;             ///< data window half-width, in control spacings
   double working_spacing_mm = 0.0;  ///< voxel size of the data cost; 0 = max(fixed spacing, spacing / 5)
   int solver_iterations = 30;
 };

@@ -1,0 +1,76 @@
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <random>
+
+#include "nodes/image/interpolate.h"
+#include "nodes/register/data_cost.h"
+#include "nodes/register/labels.h"
+#include "nodes/types/bspline.h"
+
+using namespace mf;
+using namespace mf::nodes::registration;
+
+namespace {
+
+double basis(double x) {
+  x = std::abs(x);
+  return x >= 2 ? 0 : x >= 1 ? std::pow(2 - x, 3) / 6 : 2.0 / 3 - x * x + x * x * x / 2;
+}
+
+// The definition in data_cost.h, voxel by voxel: B-spline weighted SAD of fixed against warped(x + d),
+// the warped image clamped to its border, over the voxels within `support` spacings of control point p;
+// zero for a window of fewer than 8 voxels.
+double brute_force_sad(const Image& fixed, const Image& warped, const Grid& lattice, std::int64_t p,
+                       const std::array<float, 3>& d, double support) {
+  const ImageSampler sampler(warped, Interpolation::Linear);
+  const auto& g = fixed.grid;
+  const std::array<double, 3> c{double(p % lattice.dims[0]), double((p / lattice.dims[0]) % lattice.dims[1]),
+                                double(p / (lattice.dims[0] * lattice.dims[1]))};
+  double sum = 0, sum_w = 0;
+  int n = 0;
+  for (std::int64_t k = 0; k < g.dims[2]; ++k)
+    for (std::int64_t j = 0; j < g.dims[1]; ++j)
+      for (std::int64_t i = 0; i < g.dims[0]; ++i) {
+        const auto x = g.to_world({double(i), double(j), double(k)});
+        const auto t = lattice.to_index(x);
+        double w = 1;
+        for (int a = 0; a < 3; ++a) {
+          const double off = t[a] - c[a];
+          w *= (off < -support || off >= support) ? 0 : basis(off);
+        }
+        if (w == 0) continue;
+        auto q = g.to_index({x[0] + d[0], x[1] + d[1], x[2] + d[2]});
+        for (int a = 0; a < 3; ++a) q[a] = std::clamp(q[a], 0.0, double(g.dims[a] - 1));
+        sum += w * std::abs(fixed.data[g.index(i, j, k)] - sampler.at_index(q, 0.0f));
+        sum_w += w;
+        ++n;
+      }
+  return n < 8 ? 0.0 : sum / sum_w;
+}
+
+}  // namespace
+
+TEST_CASE("data costs equal the weighted SAD computed voxel by voxel, inside and at the border", "[register][data_cost]") {
+  Grid g;
+  g.dims = {24, 20, 18};
+  g.spacing = {1.5, 1.5, 2.0};
+  g.origin = {-10, 4, 7};
+  Image fixed(g), warped(g);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> u(0, 100);
+  for (auto& v : fixed.data) v = u(rng);
+  for (auto& v : warped.data) v = u(rng);
+  const Grid lattice = covering_lattice(g, 8.0);
+  const auto labels = axis_labels(lattice, 3, {2.7, 2.7, 3.1});
+  for (double support : {0.5, 1.0}) {
+    const auto unary = data_cost(fixed, warped, nullptr, lattice, labels, Metric::Sad, support);
+    const int nl = static_cast<int>(labels.size());
+    // Every control point: border ones take the clamped path, interior ones the unclamped one.
+    for (std::int64_t p = 0; p < lattice.voxel_count(); p += 3)
+      for (int l = 0; l < nl; l += 2) {
+        INFO("support " << support << " point " << p << " label " << l);
+        CHECK(unary[p * nl + l] == Approx(brute_force_sad(fixed, warped, lattice, p, labels[l], support)).epsilon(1e-4));
+      }
+  }
+}
