@@ -9,6 +9,7 @@
 #include "framework/registry.h"
 #include "nodes/io/abaqus.h"
 #include "nodes/io/ansys.h"
+#include "nodes/io/elastix_transform.h"
 #include "nodes/io/febio.h"
 #include "nodes/io/legacy_vtk.h"
 #include "nodes/io/mesh_checks.h"
@@ -18,6 +19,7 @@
 #include "nodes/io/vtu.h"
 #include "nodes/types/image.h"
 #include "nodes/types/mesh.h"
+#include "nodes/types/transform.h"
 
 namespace mf {
 
@@ -71,6 +73,9 @@ bool sniff_metaimage(std::span<const char> b) {
 bool sniff_vtk_xml(std::span<const char> b) { return std::string_view(b.data(), b.size()).find("<VTKFile") != std::string_view::npos; }
 
 bool sniff_legacy_vtk(std::span<const char> b) { return has_bytes(b, 0, "# vtk DataFile"); }
+
+// An elastix TransformParameters file: a "(Transform " line among the first bytes.
+bool sniff_elastix(std::span<const char> b) { return std::string_view(b.data(), b.size()).find("(Transform ") != std::string_view::npos; }
 
 struct VolumeFormat {
   std::vector<std::string> extensions;
@@ -221,6 +226,17 @@ void add_mesh_format(Registry& r, const MeshFormat& format) {
                 }});
 }
 
+ValuePtr read_elastix(const fs::path& path, const ReadOptions& options, const Context& ctx) {
+  if (length_scale(options, path) != 1.0)
+    throw Error("'" + path.string() + "': the units and scale options do not apply to elastix transform files",
+                "elastix transforms are in mm; drop the option");
+  return read_elastix_transform(path, ctx);
+}
+
+void write_elastix(const Value& value, const fs::path& path, const Context& ctx) {
+  write_elastix_transform(dynamic_cast<const Transform&>(value), path, nullptr, ctx);
+}
+
 }  // namespace
 
 void register_io_formats(Registry& r) {
@@ -228,6 +244,8 @@ void register_io_formats(Registry& r) {
   add_volume_readers(r, Field::kTypeName, &field_from);
   r.add_writer({Image::kTypeName, kVolumeExtensions, &write_image});
   r.add_writer({Field::kTypeName, kVolumeExtensions, &write_field});
+  r.add_reader({Transform::kTypeName, {".txt"}, &read_elastix, &sniff_elastix});
+  r.add_writer({Transform::kTypeName, {".txt"}, &write_elastix});
   add_mesh_format(r, {{".vtu"}, &read_vtu, &write_vtu, true, true, &sniff_vtk_xml});
   add_mesh_format(r, {{".vtk"}, &read_legacy_vtk, &write_legacy_vtk, true, true, &sniff_legacy_vtk});
   add_mesh_format(r, {{".node", ".elem"}, &read_ansys, nullptr, false, false});
