@@ -41,7 +41,7 @@ mf_domain(io      DEPS types mesh PRIVATE ${VTK_LIBRARIES} ZLIB::ZLIB)
 mf_domain(denoise DEPS types image filter)
 mf_domain(demo    DEPS types image)
 mf_domain(transform DEPS types)
-mf_domain(register  DEPS types image)
+mf_domain(register  DEPS types image io)
 
 # The umbrella: every domain's objects plus register_all.cpp, the one file that sees every domain.
 add_library(mf_nodes SHARED register_all.cpp)

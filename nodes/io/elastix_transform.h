@@ -19,6 +19,8 @@
 //   it optimised), where our lattice fades smoothly to zero; inside, both are the same function.
 // - Dense fields: DeformationFieldTransform with DeformationFieldInterpolationOrder 1 (linear, as our
 //   Displacement element); order 0 (nearest neighbour, elastix's default) is refused, we cannot mimic it.
+//   Inside the field's grid both agree; within half a voxel outside it ITK extends the border value where
+//   ours fades to zero over one voxel, and beyond that both give zero.
 // - Relative file names in InitialTransformParametersFileName and DeformationFieldFileName are resolved by
 //   elastix from its working directory (it writes "-out" as given). We never consult the working
 //   directory: a name is tried relative to the file's folder, then as a bare file name in that folder,

@@ -405,3 +405,77 @@ TEST_CASE("transformix evaluates a chain we wrote as we do: fixed-space lattices
   CHECK(on_own_grid.grid.same_geometry(*elastix_reference_grid(lattices_then_affine), 1e-6));
   CHECK(max_field_difference(*lattices_then_affine.to_field(on_own_grid.grid), on_own_grid) < 1e-3);
 }
+
+namespace {
+
+// A 2D MetaImage written by hand (our writer always writes 3D), ITK geometry (LPS).
+void write_2d_mha(const fs::path& path, int nx, int ny, const std::function<float(double, double)>& value_at_lps) {
+  const double sx = 1.2, sy = 1.5, ox = 3, oy = -2, c = std::cos(0.15), s = std::sin(0.15);
+  std::string header = "ObjectType = Image\nNDims = 2\nBinaryData = True\nBinaryDataByteOrderMSB = False\n"
+                       "CompressedData = False\nTransformMatrix = " + elastix_number(c) + " " + elastix_number(s) + " " +
+                       elastix_number(-s) + " " + elastix_number(c) + "\nOffset = 3 -2\nElementSpacing = 1.2 1.5\n"
+                       "DimSize = " + std::to_string(nx) + " " + std::to_string(ny) + "\nElementType = MET_FLOAT\nElementDataFile = LOCAL\n";
+  std::vector<float> data;
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nx; ++i) data.push_back(value_at_lps(ox + c * sx * i - s * sy * j, oy + s * sx * i + c * sy * j));
+  mf::test::write_text(path, header + mf::test::bytes_of(data));
+}
+
+}  // namespace
+
+TEST_CASE("2D files elastix wrote read as transforms that leave z alone and match transformix's 2D field") {
+  if (!have_elastix()) {
+    WARN("skipped: /usr/bin/elastix is absent (Debian package elastix)");
+    return;
+  }
+  TempDir dir;
+  const auto blob = [](double cx, double cy) {
+    return [cx, cy](double x, double y) {
+      return float(100 * std::exp(-((x - cx) * (x - cx) / 30 + (y - cy) * (y - cy) / 20)) +
+                   60 * std::exp(-((x - cx - 5) * (x - cx - 5) / 8 + (y - cy + 3) * (y - cy + 3) / 8)));
+    };
+  };
+  write_2d_mha(dir / "fixed.mha", 30, 26, blob(18, 16));
+  write_2d_mha(dir / "moving.mha", 30, 26, blob(19.5, 15));
+  std::string args;
+  for (const char* stage : {"AffineTransform", "BSplineTransform"}) {
+    const auto p = dir / (std::string(stage) + ".txt");
+    std::string text = elastix_params(stage, std::string(stage) == "AffineTransform" ? "" : "(FinalGridSpacingInVoxels 6 6)\n");
+    text.replace(0, 0, "(FixedImageDimension 2)\n(MovingImageDimension 2)\n");
+    mf::test::write_text(p, text);
+    args += " -p '" + p.string() + "'";
+  }
+  fs::create_directories(dir / "elx");
+  REQUIRE(run("elastix -f '" + (dir / "fixed.mha").string() + "' -m '" + (dir / "moving.mha").string() + "'" + args + " -out '" +
+                  (dir / "elx").string() + "' -threads 1",
+              dir / "elastix_stdout.txt") == 0);
+  const fs::path tp = dir / "elx" / "TransformParameters.1.txt";
+  const auto ours = read_elastix_transform(tp);
+  REQUIRE(ours->elements.size() == 2);
+  CHECK(ours->elements[1].bspline->lattice.dims[2] == 1);
+  const auto fixed = read_metaimage(dir / "fixed.mha").grid;
+  const auto two_d = [&](const fs::path& t, const fs::path& out) {
+    fs::create_directories(out);
+    REQUIRE(run("transformix -tp '" + t.string() + "' -def all -out '" + out.string() + "' -threads 1", out / "stdout.txt") == 0);
+    Volume v = read_metaimage(out / "deformationField.mha");
+    REQUIRE(v.components == 2);
+    return v;
+  };
+  const Volume theirs = two_d(tp, dir / "tfx");
+  const auto mine = ours->to_field(fixed);
+  double worst = 0, largest = 0;
+  for (std::int64_t i = 0; i < fixed.voxel_count(); ++i) {
+    worst = std::max({worst, double(std::abs(mine->data[3 * i] + theirs.data[2 * i])),
+                      double(std::abs(mine->data[3 * i + 1] + theirs.data[2 * i + 1])), double(std::abs(mine->data[3 * i + 2]))});
+    largest = std::max(largest, double(std::abs(theirs.data[2 * i])));
+  }
+  CHECK(largest > 0.5);
+  CHECK(worst < 1e-3);
+  // Written back (planar: a 2D file), transformix gives the same 2D field.
+  write_elastix_transform(*ours, dir / "ours" / "t.txt", &fixed);
+  CHECK(ElastixParameters::read(dir / "ours" / "t.txt").text("FixedImageDimension") == "2");
+  const Volume again = two_d(dir / "ours" / "t.txt", dir / "tfx2");
+  double back = 0;
+  for (std::size_t i = 0; i < again.data.size(); ++i) back = std::max(back, double(std::abs(again.data[i] - theirs.data[i])));
+  CHECK(back < 1e-3);
+}
