@@ -181,7 +181,7 @@ class Scanner {
   void legacy_cells(int line);
   bool offset_cells(int line);
   void cell_types(int line);
-  bool field(int line);
+  void field(int line);
   bool attributes(u64 n);
 };
 
@@ -354,7 +354,7 @@ void Scanner::cell_types(int line) {
 }
 
 // "FIELD name n", then n arrays "name components tuples type" with their values.
-bool Scanner::field(int line) {
+void Scanner::field(int line) {
   std::string name;
   if (!in_.token(name)) fail(line, "the file ends in the middle of FIELD");
   const u64 arrays = count("FIELD " + name, line);
@@ -370,9 +370,11 @@ bool Scanner::field(int line) {
     const u64 components = count("field array " + array, at), tuples = count("field array " + array, at);
     if (!in_.token(type)) fail(at, "the file ends in the middle of field array " + array);
     const std::string what = "field array " + array + " " + std::to_string(components) + " " + std::to_string(tuples) + " " + type;
-    if (!data(what, at, type, tuples, components)) return false;
+    // VTK's ReadFieldData gives up on such an array with a null result that the unstructured grid reader
+    // then dereferences (a dataset-level FIELD, found by fuzz_legacy_vtk): refuse it here.
+    if (!data(what, at, type, tuples, components))
+      fail(at, "FIELD " + name + ": " + what + ": '" + type.substr(0, 40) + "' is not a VTK data type (float, double, int, ...)");
   }
-  return true;
 }
 
 // POINT_DATA / CELL_DATA sections of n tuples, until a keyword VTK does not know there.
@@ -419,7 +421,7 @@ bool Scanner::attributes(u64 n) {
       const u64 size = count("LOOKUP_TABLE " + name, line);
       if (!data("LOOKUP_TABLE " + name, line, binary_ ? "unsigned_char" : "float", size, 4)) return false;
     } else if (is("field")) {
-      if (!field(line)) return false;
+      field(line);
     } else {
       return false;
     }
@@ -443,7 +445,7 @@ void Scanner::run() {
   while (in_.token(word, &line)) {
     const std::string k = to_lower(word);
     if (k.rfind("field", 0) == 0) {
-      if (!field(line)) break;
+      field(line);
     } else if (k.rfind("points", 0) == 0) {
       const u64 n = count("POINTS", line);
       points_ = n;

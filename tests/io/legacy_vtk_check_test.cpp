@@ -89,6 +89,10 @@ TEST_CASE("a legacy .vtk cell list that VTK would walk past is refused", "[io][v
   // POINTS but no CELLS: VTK read through a null pointer (found by fuzz_legacy_vtk).
   CHECK(error_for(replaced(kHex, "CELLS 1 9\n8 0 1 2 3 4 5 6 7\nCELL_TYPES 1\n12\n", "")) ==
         path + ":7: the unstructured grid has no CELLS section before its point or cell data");
+  // A dataset-level FIELD whose array has no known type: VTK's ReadFieldData returned null and the reader
+  // dereferenced it (found by fuzz_legacy_vtk).
+  CHECK(error_for(replaced(kHex, "DATASET UNSTRUCTURED_GRID\n", "DATASET UNSTRUCTURED_GRID\nFIELD fd 1\nm 1 1 0\n5\n")) ==
+        path + ":6: FIELD fd: field array m 1 1 0: '0' is not a VTK data type (float, double, int, ...)");
   // Before 5.0: a node count per cell; VTK read and wrote past its buffers.
   CHECK(error_for(replaced(kHex, "\n8 0 1", "\n80 0 1")) == path + ":7: CELLS 1 9: cell 1 has 80 nodes, but 8 numbers are left in the list");
   CHECK(error_for(replaced(kHex, "CELLS 1 9", "CELLS 2 9")) == path + ":7: CELLS 2 9: cell 2 starts after the 9 numbers");
