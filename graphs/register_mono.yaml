@@ -23,4 +23,4 @@ nodes:
 outputs:
   field:     {from: field.field, path: out/field.nii.gz}
   warped:    {from: warp.warped, path: out/warped.nii.gz}
-  transform: {from: ffd3.transform, path: out/transform.mfv}
+  transform: {from: ffd3.transform, path: out/transform.txt}

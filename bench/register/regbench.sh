@@ -15,7 +15,7 @@ export REGBENCH_RESULTS="$work/results.tsv"
 echo "== morphflow register_mono ($nx x $ny x $nz, seed $seed)"
 /usr/bin/time -v -o "$work/time_morphflow.txt" "$mf" run "$root/graphs/register_mono.yaml" --cache "$work/cache" --quiet \
   --input fixed="$work/data/fixed.mha" --input moving="$work/data/moving.mha" --report "$work/morphflow.json" \
-  --output field="$work/mf/field.mha" --output warped="$work/mf/warped.mha" --output transform="$work/mf/transform.mfv" \
+  --output field="$work/mf/field.mha" --output warped="$work/mf/warped.mha" --output transform="$work/mf/transform.txt" \
   "$@"
 grep -E "Elapsed|Maximum resident" "$work/time_morphflow.txt"
 /usr/bin/python3 "$kit/evalfield.py" "$work/data" "$work/mf/field.mha" "morphflow_${nx}x${ny}x${nz}"

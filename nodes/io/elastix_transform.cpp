@@ -212,14 +212,14 @@ TransformElement linear_element(const Link& link) {
   return TransformElement::affine(m);
 }
 
-TransformElement bspline_element(const Link& link) {
-  const ElastixParameters& f = link.file;
-  const int d = link.dim;
-  const auto size = f.numbers("GridSize", d), spacing = f.numbers("GridSpacing", d), origin = f.numbers("GridOrigin", d);
-  const auto index = f.numbers("GridIndex", d, std::vector<double>(d, 0.0));
+// A grid stated by the keys <prefix>Size, Spacing, Origin, Index, Direction ("Grid" for a B-spline's
+// control grid, "" for the output grid), LPS -> RAS.
+Grid stated_grid(const ElastixParameters& f, int d, const std::string& prefix) {
+  const auto size = f.numbers(prefix + "Size", d), spacing = f.numbers(prefix + "Spacing", d), origin = f.numbers(prefix + "Origin", d);
+  const auto index = f.numbers(prefix + "Index", d, std::vector<double>(d, 0.0));
   std::vector<double> dir_values(d * d, 0.0);
   for (int a = 0; a < d; ++a) dir_values[d * a + a] = 1;
-  if (f.has("GridDirection")) dir_values = f.numbers("GridDirection", d * d);
+  if (f.has(prefix + "Direction")) dir_values = f.numbers(prefix + "Direction", d * d);
   Grid g;
   g.dims = {1, 1, 1};
   g.spacing = {1, 1, 1};
@@ -235,6 +235,13 @@ TransformElement bspline_element(const Link& link) {
     }
   }
   for (int r = 0; r < 3; ++r) g.origin[r] = kFlip[r] * first[r];
+  return g;
+}
+
+TransformElement bspline_element(const Link& link) {
+  const ElastixParameters& f = link.file;
+  const int d = link.dim;
+  const Grid g = stated_grid(f, d, "Grid");
   auto field = std::make_shared<BSplineField>(g);
   const std::size_t n = static_cast<std::size_t>(g.voxel_count());
   const auto p = f.numbers("TransformParameters", d * n);
@@ -306,6 +313,12 @@ std::shared_ptr<Transform> read_elastix_transform(const fs::path& path, const Co
       case Kind::Field: t->elements.push_back(field_element(*it)); break;
       default: t->elements.push_back(linear_element(*it)); break;
     }
+  }
+  // The named file's output grid (transformix's -def all) is the fixed image the transform was made on.
+  const ElastixParameters& last = chain.front().file;
+  if (last.has("Size") && last.has("Spacing") && last.has("Origin")) {
+    t->domain = stated_grid(last, chain.front().dim, "");
+    if (t->domain->voxel_count() <= 1) t->domain.reset();  // a placeholder, as ours for an affine
   }
   return t;
 }

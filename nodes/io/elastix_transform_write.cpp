@@ -167,7 +167,7 @@ std::optional<Grid> elastix_reference_grid(const Transform& t) {
 void write_elastix_transform(const Transform& t, const fs::path& path, const Grid* reference, const Context& ctx) {
   std::vector<TransformElement> elements = t.elements;
   if (elements.empty()) elements.push_back(TransformElement::affine({1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1}));
-  std::optional<Grid> grid = reference ? std::optional<Grid>(*reference) : elastix_reference_grid(t);
+  std::optional<Grid> grid = reference ? std::optional<Grid>(*reference) : t.domain ? t.domain : elastix_reference_grid(t);
   if (!grid) {
     grid = Grid{};
     grid->dims = {1, 1, 1};

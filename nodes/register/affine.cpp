@@ -236,6 +236,7 @@ AffineOut affine_run(const AffineIn& in, const AffineParams& p, const Context& c
     ctx.progress(static_cast<double>(l + 1) / p.levels);
   }
   auto transform = Transform::affine(homogeneous(model.matrix(params)));
+  transform->domain = fixed.grid;
   auto warped = std::make_shared<Image>(warp_image(moving, fixed.grid, *transform, Interpolation::Linear, 0.0f));
   stats->set("metric_initial", initial_cost).set("metric_final", final_cost).set("iterations", total_iterations)
       .set("valid_fraction", valid);
@@ -243,7 +244,7 @@ AffineOut affine_run(const AffineIn& in, const AffineParams& p, const Context& c
 }
 
 NodeType affine_node() {
-  return NodeSpec<AffineIn, AffineOut, AffineParams>("register.affine", 1)
+  return NodeSpec<AffineIn, AffineOut, AffineParams>("register.affine", 2)
       .doc("Rigid, similarity or affine registration of moving to fixed by L-BFGS gradient descent on a "
            "Gaussian pyramid (SAD, SSD, NCC or NMI); the transform maps fixed points to moving points.")
       .input("fixed", &AffineIn::fixed, "the atlas image (the transform's domain)")

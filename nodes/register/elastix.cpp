@@ -176,6 +176,7 @@ ElastixOut elastix_run(const ElastixIn& in, const ElastixParams& p, const Contex
                 "this is a bug in register.elastix; report it with the elastix version");
   // The incoming elements exactly as given (their files hold padded lattices and shortest-form numbers).
   for (std::size_t i = 0; i < init_files; ++i) transform->elements[i] = in.init->elements[i];
+  transform->domain = in.fixed->grid;
   auto warped = std::make_shared<Image>(warp_image(*in.moving, in.fixed->grid, *transform, Interpolation::Linear, 0.0f));
   auto stats = std::make_shared<Scalars>();
   const auto metrics = final_metrics(read_text(tmp / "out" / "elastix.log"));

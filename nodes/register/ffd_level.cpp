@@ -183,7 +183,9 @@ FfdLevelOut ffd_level_run(const FfdLevelIn& in, const FfdLevelParams& p, const C
   stats->set("metric_before", metric_before).set("metric_after", masked_metric(w.fixed, warped_w, w.mask.get(), metric))
       .set("min_jacobian", folds.min_det).set("fold_fraction", static_cast<double>(folds.folded) / static_cast<double>(u.grid.voxel_count()))
       .set("control_points", static_cast<double>(lattice.voxel_count())).set("working_spacing_mm", working, "mm");
-  return {total, warped, stats};
+  auto out = std::make_shared<Transform>(*total);
+  out->domain = in.fixed->grid;
+  return {out, warped, stats};
 }
 
 NodeType ffd_level_node() {

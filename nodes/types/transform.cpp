@@ -36,6 +36,7 @@ std::shared_ptr<Transform> Transform::affine(const std::array<double, 16>& matri
 
 std::shared_ptr<Transform> Transform::prepend(TransformElement e) const {
   auto t = std::make_shared<Transform>();
+  t->domain = domain;
   t->elements.reserve(elements.size() + 1);
   t->elements.push_back(std::move(e));
   t->elements.insert(t->elements.end(), elements.begin(), elements.end());
@@ -205,6 +206,8 @@ Digest Transform::digest() const {
         break;
     }
   }
+  h.u64(domain ? 1 : 0);
+  if (domain) domain->hash(h);
   return h.finish();
 }
 
@@ -221,6 +224,8 @@ void Transform::encode(ByteWriter& w) const {
         break;
     }
   }
+  w.put<std::uint8_t>(domain ? 1 : 0);
+  if (domain) domain->encode(w);
 }
 
 std::shared_ptr<const Value> Transform::decode(ByteReader& r) {
@@ -249,6 +254,7 @@ std::shared_ptr<const Value> Transform::decode(ByteReader& r) {
     }
     t->elements.push_back(std::move(e));
   }
+  if (r.get<std::uint8_t>() == 1) t->domain = Grid::decode(r);
   return t;
 }
 

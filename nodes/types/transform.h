@@ -3,6 +3,7 @@
 #pragma once
 #include <array>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "framework/value.h"
@@ -36,6 +37,10 @@ class Transform final : public Value {
  public:
   static constexpr const char* kTypeName = "transform";
   std::vector<TransformElement> elements;  ///< empty = identity
+  /// The fixed image grid the transform was estimated on, when known (registration nodes set it): the
+  /// output grid an elastix file states (Size/Spacing/Origin/Direction, transformix's `-def all`). It does
+  /// not change where the transform is defined (everywhere); prepend and append keep it.
+  std::optional<Grid> domain;
 
   static std::shared_ptr<Transform> affine(const std::array<double, 16>& matrix);
   /// A new chain with `e` applied before this one (e meets fixed-space points first).

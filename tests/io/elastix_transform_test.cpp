@@ -159,6 +159,17 @@ TEST_CASE("without a reference grid the written output grid is the first lattice
   CHECK_FALSE(elastix_reference_grid(affine_only));
 }
 
+TEST_CASE("a transform's domain (the fixed grid it was estimated on) is the output grid written, and read back") {
+  TempDir dir;
+  const Grid image = oblique_grid({20, 18, 12}, {1.5, 1.2, 2.0});
+  Transform t = our_chain(image);
+  t.domain = image;
+  write_elastix_transform(t, dir / "t.txt");
+  const auto back = read_elastix_transform(dir / "t.txt");
+  REQUIRE(back->domain);
+  CHECK(back->domain->same_geometry(image, 1e-9));
+}
+
 TEST_CASE("a planar chain is written as a 2D elastix file and reads back the same") {
   TempDir dir;
   Grid image;

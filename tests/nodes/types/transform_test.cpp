@@ -254,6 +254,14 @@ TEST_CASE("digests are stable, and change with any coefficient, matrix entry or 
   b2->coefficients[17] += 1e-6;
   CHECK(Transform::affine(affine_example())->prepend(TransformElement::ffd(b2))->digest() != t1->digest());
   CHECK(Transform::affine(affine_example())->append(TransformElement::ffd(b))->digest() != t1->digest());
+  // The domain (the fixed grid it was estimated on) is part of the value, and kept by prepend and append.
+  auto with_domain = std::make_shared<Transform>(*t1);
+  with_domain->domain = oblique_grid({8, 8, 8}, {2, 2, 2});
+  CHECK(with_domain->digest() != t1->digest());
+  for (const auto& kept : {with_domain->prepend(TransformElement::ffd(b)), with_domain->append(TransformElement::ffd(b))}) {
+    REQUIRE(kept->domain);
+    CHECK(kept->domain->same_geometry(*with_domain->domain, 0));
+  }
 }
 
 TEST_CASE("encode then decode gives the same transform, element by element") {
@@ -263,8 +271,11 @@ TEST_CASE("encode then decode gives the same transform, element by element") {
   const auto t = Transform::affine(affine_example())
                      ->prepend(TransformElement::ffd(random_ffd(lattice, 0.4, 2)))
                      ->append(TransformElement::displacement(f));
+  t->domain = oblique_grid({7, 6, 5}, {1.5, 1.5, 2});
   const auto back = round_trip(*t);
   REQUIRE(back->elements.size() == 3);
+  REQUIRE(back->domain);
+  CHECK(back->domain->same_geometry(*t->domain, 0));
   CHECK(back->digest() == t->digest());
   CHECK(back->elements[0].kind == TransformElement::Kind::BSpline);
   CHECK(back->elements[0].bspline->coefficients == t->elements[0].bspline->coefficients);
