@@ -16,7 +16,8 @@ nodes:
   ffd3:   {type: register.ffd_level, in: {fixed: fixed, moving: moving, init: ffd2.transform},
            params: {spacing_mm: 10, lambda: 0.1, metric: nmi}}
   field:  {type: transform.to_field, in: {transform: ffd3.transform, reference: fixed}}
-  warp:   {type: image.warp, in: {image: moving, transform: ffd3.transform, reference: fixed}}
+  dense:  {type: transform.from_field, in: {field: field.field}}   # exact at the fixed grid's voxels, one lookup each
+  warp:   {type: image.warp, in: {image: moving, transform: dense.transform, reference: fixed}}
   folds:  {type: transform.jacobian, in: {transform: ffd3.transform, reference: fixed}}
 outputs:
   field:     {from: field.field, path: out/field.nii.gz}

@@ -1,6 +1,7 @@
 #include <catch2/catch.hpp>
 
 #include "nodes/transform/compose.h"
+#include "nodes/transform/from_field.h"
 #include "nodes/transform/jacobian.h"
 #include "nodes/transform/to_field.h"
 
@@ -68,4 +69,25 @@ TEST_CASE("transform.compose applies first, then second") {
   const auto y = t->apply({1, 1, 1});
   CHECK(y[0] == Approx(22));
   CHECK(y[1] == Approx(2));
+}
+
+TEST_CASE("transform.from_field warps onto the field's grid exactly as the transform the field came from") {
+  const auto ref = reference_image();
+  for (std::int64_t v = 0; v < ref->grid.voxel_count(); ++v) ref->data[v] = static_cast<float>((v * 7919) % 101);
+  const auto t = ffd_transform(2.0)->append(TransformElement::affine({1, 0, 0, 0.7, 0, 1, 0, -0.4, 0, 0, 1, 0.3, 0, 0, 0, 1}));
+  const auto field = to_field_run({t, ref}, {}, null_context()).field;
+  const auto as_transform = from_field_run({field}, {}, null_context()).transform;
+  REQUIRE(as_transform->elements.size() == 1);
+  REQUIRE(as_transform->domain);
+  CHECK(as_transform->domain->same_geometry(ref->grid));
+  // At every voxel of the field's grid the dense transform gives the chain's point (float32 rounding).
+  for (std::int64_t v = 0; v < ref->grid.voxel_count(); ++v) {
+    const auto x = ref->grid.to_world({double(v % 10), double((v / 10) % 9), double(v / 90)});
+    const auto a = t->apply(x), b = as_transform->apply(x);
+    for (int c = 0; c < 3; ++c) CHECK(b[c] == Approx(a[c]).margin(1e-5));
+  }
+  // Between voxels it is the trilinear interpolant, not the chain: a mid-cell point differs.
+  const auto mid = ref->grid.to_world({3.5, 3.5, 3.5});  // beside the pushed control point
+  const auto a = t->apply(mid), b = as_transform->apply(mid);
+  CHECK(std::abs(a[0] - b[0]) + std::abs(a[1] - b[1]) + std::abs(a[2] - b[2]) > 1e-4);
 }
