@@ -1,20 +1,22 @@
 morphflow: 1
 doc: >
   Multi-modal registration of a patient image (moving) to the atlas image (fixed), thesis section 4.3 with
-  the face-case settings of chapter 6 (NMI with 64 bins, lambda 0.1, 40 mm initial control spacing, 3
-  levels of 5 cycles; CT <-> MR): an affine on a 3-level pyramid, then three B-spline levels whose spacing
-  halves; no intensity matching, as NMI needs none. The total transform maps atlas points to patient points; `field` is its displacement on the atlas grid (transformix convention).
+  the face-case settings of chapter 6 (NMI with 64 bins, 40 mm initial control spacing, 3 levels of 5
+  cycles; CT <-> MR): an affine on a 3-level pyramid, then three B-spline levels whose spacing halves; no
+  intensity matching, as NMI needs none. lambda is 5, not the thesis's 0.1: our pairwise term is
+  lambda |u_p - u_q|^2 / spacing^2 against NMI costs near -1.2, where 0.1 regularises nothing (same-subject
+  T2 -> T1, identity truth: mean |u| in the brain 0.99 mm at 0.1, 0.30 mm at 5). The total transform maps atlas points to patient points; `field` is its displacement on the atlas grid (transformix convention).
 inputs:
   fixed:  {type: image, doc: "atlas image (the transform's domain)", default: ../../shared/data/mr/stroke_t1.nii.gz}
   moving: {type: image, doc: "patient image", default: ../../shared/data/mr/stroke_t2.nii.gz}
 nodes:
   affine: {type: register.affine, in: {fixed: fixed, moving: moving}, params: {transform: affine, metric: nmi}}
   ffd1:   {type: register.ffd_level, in: {fixed: fixed, moving: moving, init: affine.transform},
-           params: {spacing_mm: 40, lambda: 0.1, metric: nmi}}
+           params: {spacing_mm: 40, lambda: 5, metric: nmi}}
   ffd2:   {type: register.ffd_level, in: {fixed: fixed, moving: moving, init: ffd1.transform},
-           params: {spacing_mm: 20, lambda: 0.1, metric: nmi}}
+           params: {spacing_mm: 20, lambda: 5, metric: nmi}}
   ffd3:   {type: register.ffd_level, in: {fixed: fixed, moving: moving, init: ffd2.transform},
-           params: {spacing_mm: 10, lambda: 0.1, metric: nmi}}
+           params: {spacing_mm: 10, lambda: 5, metric: nmi}}
   field:  {type: transform.to_field, in: {transform: ffd3.transform, reference: fixed}}
   dense:  {type: transform.from_field, in: {field: field.field}}   # exact at the fixed grid's voxels, one lookup each
   warp:   {type: image.warp, in: {image: moving, transform: dense.transform, reference: fixed}}

@@ -1,26 +1,62 @@
 #!/usr/bin/env bash
-# Known-field phantom benchmark: morphflow's register_mono graph and elastix (the peer, mean squares) on the
-# same generated pair, in one run; both fields scored by the kit's own evalfield.py.
-# usage: bench/register/regbench.sh NX NY NZ SEED WORKDIR [MORPHFLOW ARGS, e.g. --set ffd1.lambda=50]
+# Known-field phantom benchmark (issue 10, benchmark 1): for each size, in one invocation, morphflow's
+# register_mono graph as shipped (thesis face-case settings), the same graph with the phantom settings
+# below, and the peer (elastix 5.0.1 AdvancedMeanSquares, the kit's run_elastix.sh), all on the same
+# generated pair; every field scored by the kit's own evalfield.py; wall time and peak memory by
+# /usr/bin/time. Prints one table (bench/RESULTS.md keeps the figures).
+# usage: bench/register/regbench.sh WORKDIR SEED NXxNYxNZ [NXxNYxNZ ...]   e.g. DIR 1 128x128x128 256x256x160
 # (needs elastix and python3-numpy; ../shared beside the repo)
 set -euo pipefail
 root="$(cd "$(dirname "$0")/../.." && pwd)"
 kit="$root/../shared/bench/regbench"
-nx=$1 ny=$2 nz=$3 seed=$4 work=$5
-shift 5
 mf="$root/build/tools/morphflow"
+work=$1 seed=$2
+shift 2
+# The phantom settings: coarser control grids (40/20/10 mm), 10 cycles a level, a lighter smoothness and
+# finer data grids at the coarse levels; chosen on the 128^3 seed-1 pair (bench/RESULTS.md, "tuning").
+phantom=(--set ffd1.spacing_mm=40 --set ffd2.spacing_mm=20 --set ffd3.spacing_mm=10
+         --set ffd1.working_spacing_mm=4 --set ffd2.working_spacing_mm=2.5 --set ffd3.working_spacing_mm=1.5)
+for l in ffd1 ffd2 ffd3; do phantom+=(--set "$l.lambda=20" --set "$l.cycles=10"); done
+
+table="$work/table.md"
 mkdir -p "$work"
-/usr/bin/python3 "$kit/gen_phantom.py" "$nx" "$ny" "$nz" "$work/data" "$seed" > /dev/null
-export REGBENCH_RESULTS="$work/results.tsv"
-echo "== morphflow register_mono ($nx x $ny x $nz, seed $seed)"
-/usr/bin/time -v -o "$work/time_morphflow.txt" "$mf" run "$root/graphs/register_mono.yaml" --cache "$work/cache" --quiet \
-  --input fixed="$work/data/fixed.mha" --input moving="$work/data/moving.mha" --report "$work/morphflow.json" \
-  --output field="$work/mf/field.mha" --output warped="$work/mf/warped.mha" --output transform="$work/mf/transform.txt" \
-  "$@"
-grep -E "Elapsed|Maximum resident" "$work/time_morphflow.txt"
-/usr/bin/python3 "$kit/evalfield.py" "$work/data" "$work/mf/field.mha" "morphflow_${nx}x${ny}x${nz}"
-echo "== elastix mean squares"
-bash "$kit/run_elastix.sh" "$work/data" "$work/elastix" ms
-/usr/bin/python3 "$kit/evalfield.py" "$work/data" "$work/elastix/deformationField.mha" "elastix_ms_${nx}x${ny}x${nz}" \
-  "$work/elastix/spatialJacobian.mha"
-echo "results: $work/results.tsv"
+echo "| size | run | wall s | peak MiB | mean / p95 / max error (vox) | min det J | fold fraction |" > "$table"
+echo "|---|---|---|---|---|---|---|" >> "$table"
+
+row() {  # size label time_file eval_line
+  local wall rss line=$4
+  wall=$(grep "Elapsed (wall" "$3" | awk '{print $NF}')
+  rss=$(grep "Maximum resident" "$3" | awk '{printf "%.0f", $NF/1024}')
+  get() { echo "$line" | tr '\t' '\n' | grep "^$1=" | cut -d= -f2; }
+  echo "| $1 | $2 | $wall | $rss | $(get meanErr) / $(get p95Err) / $(get maxErr) | $(get jacMin) | $(get foldFracMask) |" >> "$table"
+}
+
+for size in "$@"; do
+  IFS=x read -r nx ny nz <<< "$size"
+  dir="$work/$size"
+  mkdir -p "$dir"
+  /usr/bin/python3 "$kit/gen_phantom.py" "$nx" "$ny" "$nz" "$dir/data" "$seed"
+  export REGBENCH_RESULTS="$dir/results.tsv"
+  for config in shipped phantom; do
+    args=()
+    [ "$config" = phantom ] && args=("${phantom[@]}")
+    echo "== $size morphflow register_mono ($config)"
+    rm -rf "$dir/$config"
+    /usr/bin/time -v -o "$dir/time_$config.txt" "$mf" run "$root/graphs/register_mono.yaml" --cache "$dir/cache_$config" --quiet \
+      --input fixed="$dir/data/fixed.mha" --input moving="$dir/data/moving.mha" --report "$dir/$config.json" \
+      --output field="$dir/$config/field.mha" --output warped="$dir/$config/warped.mha" \
+      --output transform="$dir/$config/transform.txt" "${args[@]}" > /dev/null
+    line=$(/usr/bin/python3 "$kit/evalfield.py" "$dir/data" "$dir/$config/field.mha" "morphflow_${config}_$size")
+    echo "$line"
+    row "$size" "morphflow ($config)" "$dir/time_$config.txt" "$line"
+    rm -rf "$dir/cache_$config"
+  done
+  echo "== $size elastix mean squares"
+  bash "$kit/run_elastix.sh" "$dir/data" "$dir/elastix" ms
+  line=$(/usr/bin/python3 "$kit/evalfield.py" "$dir/data" "$dir/elastix/deformationField.mha" "elastix_ms_$size" \
+    "$dir/elastix/spatialJacobian.mha")
+  echo "$line"
+  row "$size" "elastix mean squares" "$dir/elastix/time_elastix.txt" "$line"
+done
+echo
+cat "$table"

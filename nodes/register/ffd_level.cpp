@@ -123,7 +123,11 @@ FfdLevelOut ffd_level_run(const FfdLevelIn& in, const FfdLevelParams& p, const C
   check_incoming(*total, lattice);
 
   const double fixed_min_spacing = *std::min_element(in.fixed->grid.spacing.begin(), in.fixed->grid.spacing.end());
-  const double working = p.working_spacing_mm > 0 ? p.working_spacing_mm : std::max(fixed_min_spacing, p.spacing_mm / 5);
+  // NMI needs many samples per window: a 16-bin joint histogram of the 125 samples a spacing/5 grid gives
+  // is biased enough to move a correct affine (realreg case D, identity truth: mean |u| in the brain 0.22 mm
+  // after the affine, 1.0 mm after the 40 mm level at spacing/5, 0.46 mm at spacing/20).
+  const double divisor = metric == Metric::Nmi ? 20 : 5;
+  const double working = p.working_spacing_mm > 0 ? p.working_spacing_mm : std::max(fixed_min_spacing, p.spacing_mm / divisor);
   const WorkingImages w = working_images(in, working);
   Field u = *total->to_field(w.fixed.grid);
   Image warped_w = warp_by_field(w.moving, u, 0.0f);
@@ -211,7 +215,7 @@ NodeType ffd_level_node() {
       .param("support", &FfdLevelParams::support, "", in_range(0.5, 2.0),
              "half-width of each control point's data window in spacings, B-spline weighted (0.5: its cell)")
       .param("working_spacing_mm", &FfdLevelParams::working_spacing_mm, "mm", in_range(0.0, 100.0),
-             "voxel size of the data cost; 0 = max(fixed spacing, spacing_mm / 5)")
+             "voxel size of the data cost; 0 = max(fixed spacing, spacing_mm / 5), spacing_mm / 20 for nmi")
       .param("solver_iterations", &FfdLevelParams::solver_iterations, "", in_range(1, 1000), "TRW-S iterations at most")
       .run(&ffd_level_run);
 }

@@ -32,7 +32,8 @@ struct FfdLevelParams {
   std::string metric = "sad";
   std::string solver = "trws";
   double support = 0.5;             ///< data window half-width, in control spacings
-  double working_spacing_mm = 0.0;  ///< voxel size of the data cost; 0 = max(fixed spacing, spacing / 5)
+  double working_spacing_mm = 0.0;  ///< voxel size of the data cost; 0 = max(fixed spacing,
+                                    ///< spacing / 5; spacing / 20 for nmi)
   int solver_iterations = 30;
 };
 
