@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <limits>
 
+#include "nodes/transform/sampling.h"
+
 namespace mf::nodes::transform {
 
 namespace {
@@ -11,15 +13,10 @@ double det3(const std::array<double, 9>& m) {
   return m[0] * (m[4] * m[8] - m[5] * m[7]) - m[1] * (m[3] * m[8] - m[5] * m[6]) + m[2] * (m[3] * m[7] - m[4] * m[6]);
 }
 
-}  // namespace
-
-JacobianOut jacobian_run(const JacobianIn& in, const JacobianParams&, const Context&) {
-  const Grid& g = in.reference->grid;
-  if (in.mask && !in.mask->grid.same_geometry(g, 1e-4))
-    throw Error("mask (" + in.mask->grid.describe() + ") is not on the reference grid (" + g.describe() + ")",
-                "resample the mask onto the reference image's grid");
+// det(dT/dx) exactly at every voxel of g.
+std::shared_ptr<Image> determinants(const Transform& t, const Grid& g) {
   auto det = std::make_shared<Image>(g);
-  const TransformSampler chain(*in.transform);
+  const TransformSampler chain(t);
   const std::int64_t nx = g.dims[0], ny = g.dims[1];
   parallel_for(0, g.dims[1] * g.dims[2], 4, [&](std::int64_t lo, std::int64_t hi) {
     std::array<double, 9> jac;
@@ -31,6 +28,24 @@ JacobianOut jacobian_run(const JacobianIn& in, const JacobianParams&, const Cont
       }
     }
   });
+  return det;
+}
+
+}  // namespace
+
+JacobianOut jacobian_run(const JacobianIn& in, const JacobianParams& p, const Context&) {
+  const Grid& g = in.reference->grid;
+  if (in.mask && !in.mask->grid.same_geometry(g, 1e-4))
+    throw Error("mask (" + in.mask->grid.describe() + ") is not on the reference grid (" + g.describe() + ")",
+                "resample the mask onto the reference image's grid");
+  const Grid coarse = sampling_grid(g, p.sample_spacing_mm);
+  std::shared_ptr<Image> det;
+  if (p.sample_spacing_mm <= 0 || coarse.voxel_count() == g.voxel_count()) {
+    det = determinants(*in.transform, g);
+  } else {
+    det = std::make_shared<Image>(g);
+    det->data = upsample(coarse, determinants(*in.transform, coarse)->data, 1, g);
+  }
   double lo = std::numeric_limits<double>::infinity(), hi = -lo, sum = 0;
   std::int64_t n = 0, folded = 0;
   for (std::size_t v = 0; v < det->data.size(); ++v) {
@@ -51,7 +66,7 @@ JacobianOut jacobian_run(const JacobianIn& in, const JacobianParams&, const Cont
 }
 
 NodeType jacobian_node() {
-  return NodeSpec<JacobianIn, JacobianOut, JacobianParams>("transform.jacobian", 1)
+  return NodeSpec<JacobianIn, JacobianOut, JacobianParams>("transform.jacobian", 2)
       .doc("The Jacobian determinant of the transform at every voxel of the reference grid, exact through "
            "the whole chain; a determinant <= 0 is a fold.")
       .input("transform", &JacobianIn::transform, "transform to measure")
@@ -59,6 +74,9 @@ NodeType jacobian_node() {
       .optional_input("mask", &JacobianIn::mask, "restrict the statistics to voxels above 0.5")
       .output("determinant", &JacobianOut::determinant, "det(dT/dx) per voxel (1 = volume kept)")
       .output("stats", &JacobianOut::stats, "min_det, max_det, mean_det, folded_voxels, fold_fraction")
+      .param("sample_spacing_mm", &JacobianParams::sample_spacing_mm, "mm", in_range(0.0, 100.0),
+             "0: exact at every voxel; else exact on a grid this coarse over the same extent, trilinear between "
+             "(so min_det is the smallest sampled value)")
       .run(&jacobian_run);
 }
 

@@ -17,7 +17,9 @@ struct JacobianOut {
   std::shared_ptr<const Image> determinant;
   std::shared_ptr<const Scalars> stats;
 };
-struct JacobianParams {};
+struct JacobianParams {
+  double sample_spacing_mm = 0.0;  ///< 0: exact at every voxel; else exact on a grid this coarse, interpolated
+};
 
 JacobianOut jacobian_run(const JacobianIn& in, const JacobianParams& p, const Context& ctx);
 NodeType jacobian_node();

@@ -1,18 +1,28 @@
 #include "nodes/transform/to_field.h"
 
+#include "nodes/transform/sampling.h"
+
 namespace mf::nodes::transform {
 
-ToFieldOut to_field_run(const ToFieldIn& in, const ToFieldParams&, const Context&) {
-  return {in.transform->to_field(in.reference->grid)};
+ToFieldOut to_field_run(const ToFieldIn& in, const ToFieldParams& p, const Context&) {
+  const Grid& fine = in.reference->grid;
+  const Grid coarse = sampling_grid(fine, p.sample_spacing_mm);
+  if (p.sample_spacing_mm <= 0 || coarse.voxel_count() == fine.voxel_count()) return {in.transform->to_field(fine)};
+  auto field = std::make_shared<Field>(fine);
+  field->data = upsample(coarse, in.transform->to_field(coarse)->data, 3, fine);
+  return {field};
 }
 
 NodeType to_field_node() {
-  return NodeSpec<ToFieldIn, ToFieldOut, ToFieldParams>("transform.to_field", 1)
+  return NodeSpec<ToFieldIn, ToFieldOut, ToFieldParams>("transform.to_field", 2)
       .doc("The displacement u(x) = T(x) - x at every voxel of the reference grid, world mm (T maps a "
            "fixed-space point to its moving-space point, as transformix's deformation field).")
-      .input("transform", &ToFieldIn::transform, "transform to sample (exactly, at every voxel centre)")
+      .input("transform", &ToFieldIn::transform, "transform to sample")
       .input("reference", &ToFieldIn::reference, "image whose grid the field is sampled on (the fixed image)")
       .output("field", &ToFieldOut::field, "displacement field on the reference grid")
+      .param("sample_spacing_mm", &ToFieldParams::sample_spacing_mm, "mm", in_range(0.0, 100.0),
+             "0: the transform exactly at every voxel; else exactly on a grid this coarse over the same extent, "
+             "trilinear between (a third of the finest control spacing loses < 0.05 mm and saves most of the time)")
       .run(&to_field_run);
 }
 

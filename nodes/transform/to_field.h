@@ -13,7 +13,9 @@ struct ToFieldIn {
   std::shared_ptr<const Image> reference;
 };
 struct ToFieldOut { std::shared_ptr<const Field> field; };
-struct ToFieldParams {};
+struct ToFieldParams {
+  double sample_spacing_mm = 0.0;  ///< 0: the chain at every voxel; else on a grid this coarse, interpolated
+};
 
 ToFieldOut to_field_run(const ToFieldIn& in, const ToFieldParams& p, const Context& ctx);
 NodeType to_field_node();

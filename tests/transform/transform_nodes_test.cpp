@@ -3,6 +3,7 @@
 #include "nodes/transform/compose.h"
 #include "nodes/transform/from_field.h"
 #include "nodes/transform/jacobian.h"
+#include "nodes/transform/sampling.h"
 #include "nodes/transform/to_field.h"
 
 using namespace mf;
@@ -90,4 +91,37 @@ TEST_CASE("transform.from_field warps onto the field's grid exactly as the trans
   const auto mid = ref->grid.to_world({3.5, 3.5, 3.5});  // beside the pushed control point
   const auto a = t->apply(mid), b = as_transform->apply(mid);
   CHECK(std::abs(a[0] - b[0]) + std::abs(a[1] - b[1]) + std::abs(a[2] - b[2]) > 1e-4);
+}
+
+TEST_CASE("sampled on a coarser grid, the field and the determinant interpolate the exact ones closely") {
+  Grid g;
+  g.dims = {41, 37, 30};
+  g.spacing = {0.8, 0.8, 1.0};
+  g.origin = {-15, -14, -13};
+  const auto ref = std::make_shared<Image>(g);
+  const auto t = ffd_transform(1.5);  // 6 mm control spacing
+  const Grid coarse = sampling_grid(g, 2.0);
+  // The coarse grid spans the reference exactly: same first and last voxel centres.
+  const auto last = g.to_world({40, 36, 29}), coarse_last = coarse.to_world({double(coarse.dims[0] - 1), double(coarse.dims[1] - 1),
+                                                                             double(coarse.dims[2] - 1)});
+  for (int a = 0; a < 3; ++a) CHECK(coarse_last[a] == Approx(last[a]).margin(1e-9));
+  CHECK(coarse.spacing[0] <= 2.0);
+  CHECK(coarse.voxel_count() < g.voxel_count() / 8);
+
+  ToFieldParams fp;
+  const auto exact = to_field_run({t, ref}, fp, null_context()).field;
+  fp.sample_spacing_mm = 2.0;
+  const auto sampled = to_field_run({t, ref}, fp, null_context()).field;
+  double worst = 0;
+  for (std::size_t i = 0; i < exact->data.size(); ++i) worst = std::max(worst, double(std::abs(exact->data[i] - sampled->data[i])));
+  CHECK(worst > 0);     // it did interpolate
+  CHECK(worst < 0.05);  // mm, for displacements up to ~0.5 mm varying over 6 mm
+
+  JacobianParams jp;
+  const auto det_exact = jacobian_run({t, ref, nullptr}, jp, null_context());
+  jp.sample_spacing_mm = 2.0;
+  const auto det_sampled = jacobian_run({t, ref, nullptr}, jp, null_context());
+  CHECK(det_sampled.stats->get("min_det").value() == Approx(det_exact.stats->get("min_det").value()).margin(0.02));
+  for (std::size_t i = 0; i < det_exact.determinant->data.size(); i += 7)
+    CHECK(det_sampled.determinant->data[i] == Approx(det_exact.determinant->data[i]).margin(0.03));
 }

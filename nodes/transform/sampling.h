@@ -1,0 +1,20 @@
+// Sampling a transform on a coarser grid than the reference and interpolating onto it: a chain of many
+// B-spline elements costs tens of evaluations per voxel, while its displacement varies on the scale of the
+// finest control spacing, so a few samples per spacing and trilinear interpolation lose almost nothing.
+#pragma once
+#include <vector>
+
+#include "nodes/types/grid.h"
+
+namespace mf::nodes::transform {
+
+/// The grid over `reference`'s extent and orientation with spacing at most `spacing_mm` per axis, its first
+/// and last voxels on the reference's first and last (so interpolation reaches every reference voxel).
+/// Axes of one voxel, and axes already finer than `spacing_mm`, keep the reference's sampling.
+Grid sampling_grid(const Grid& reference, double spacing_mm);
+
+/// `data` (`components` values per voxel of `coarse`) trilinearly interpolated at every voxel of `fine`,
+/// which must lie within `coarse` (as sampling_grid's does). Parallel over rows.
+std::vector<float> upsample(const Grid& coarse, const std::vector<float>& data, int components, const Grid& fine);
+
+}  // namespace mf::nodes::transform
