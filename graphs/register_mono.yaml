@@ -1,9 +1,13 @@
 morphflow: 1
 doc: >
   Mono-modal registration of a patient image (moving) to the atlas image (fixed), thesis section 4.3 with
-  the face-case settings of chapter 6 (SAD, lambda 200, 25 mm initial control spacing, 3 levels of 5
-  cycles): the moving image's intensities are matched to the fixed image's first (two MR scanners), then
-  an affine on a 3-level pyramid, then three B-spline levels whose spacing halves. The total transform maps
+  the face-case settings of chapter 6 (SAD, 25 mm initial control spacing, 3 levels of 5 cycles): the
+  moving image's intensities are matched to the fixed image's first (two MR scanners), then an affine on a
+  3-level pyramid, then three B-spline levels whose spacing halves. lambda is 20, not the thesis's 200: our
+  pairwise term is lambda |u_p - u_q|^2 / spacing^2 against the window's mean absolute difference, and 200
+  over-smooths (realreg case A, seg3d_t1 -> colin27 at 0.8 mm: head Dice 0.987 / ASSD 0.90 mm at 200,
+  0.993 / 0.55 mm at 20; the regbench phantom: 1.35 / 0.92 voxel mean error). --set ffdN.lambda=200 for
+  the thesis's. The total transform maps
   atlas points to patient points; `field` is its displacement on the atlas grid (transformix convention).
 inputs:
   fixed:  {type: image, doc: "atlas image (the transform's domain)", default: ../../shared/data/mr/colin27_t1.nii.gz}
@@ -12,11 +16,11 @@ nodes:
   match:  {type: image.match_intensity, in: {moving: moving, fixed: fixed}}
   affine: {type: register.affine, in: {fixed: fixed, moving: match.matched}, params: {transform: affine, metric: sad}}
   ffd1:   {type: register.ffd_level, in: {fixed: fixed, moving: match.matched, init: affine.transform},
-           params: {spacing_mm: 25, lambda: 200, metric: sad}}
+           params: {spacing_mm: 25, lambda: 20, metric: sad}}
   ffd2:   {type: register.ffd_level, in: {fixed: fixed, moving: match.matched, init: ffd1.transform},
-           params: {spacing_mm: 12.5, lambda: 200, metric: sad}}
+           params: {spacing_mm: 12.5, lambda: 20, metric: sad}}
   ffd3:   {type: register.ffd_level, in: {fixed: fixed, moving: match.matched, init: ffd2.transform},
-           params: {spacing_mm: 6.25, lambda: 200, metric: sad}}
+           params: {spacing_mm: 6.25, lambda: 20, metric: sad}}
   # The 16-element chain is sampled exactly every 2 mm and interpolated between (a third of the finest
   # control spacing: under 0.05 mm from the exact field, at a fraction of the cost).
   field:  {type: transform.to_field, in: {transform: ffd3.transform, reference: fixed}, params: {sample_spacing_mm: 2}}

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Known-field phantom benchmark (issue 10, benchmark 1): for each size, in one invocation, morphflow's
-# register_mono graph as shipped (thesis face-case settings), the same graph with the phantom settings
+# register_mono graph as shipped (thesis face-case settings, lambda 20), the same graph with the phantom settings
 # below, and the peer (elastix 5.0.1 AdvancedMeanSquares, the kit's run_elastix.sh), all on the same
 # generated pair; every field scored by the kit's own evalfield.py; wall time and peak memory by
 # /usr/bin/time. Prints one table (bench/RESULTS.md keeps the figures).

@@ -216,7 +216,7 @@ NodeType ffd_level_node() {
              "half-width of each control point's data window in spacings, B-spline weighted (0.5: its cell)")
       .param("working_spacing_mm", &FfdLevelParams::working_spacing_mm, "mm", in_range(0.0, 100.0),
              "voxel size of the data cost; 0 = max(fixed spacing, spacing_mm / 5), spacing_mm / 20 for nmi")
-      .param("solver_iterations", &FfdLevelParams::solver_iterations, "", in_range(1, 1000), "TRW-S iterations at most")
+      .param("solver_iterations", &FfdLevelParams::solver_iterations, "", in_range(1, 1000), "TRW-S iterations at most (each a forward and a backward pass)")
       .run(&ffd_level_run);
 }
 

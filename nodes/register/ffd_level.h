@@ -34,7 +34,7 @@ struct FfdLevelParams {
   double support = 0.5;             ///< data window half-width, in control spacings
   double working_spacing_mm = 0.0;  ///< voxel size of the data cost; 0 = max(fixed spacing,
                                     ///< spacing / 5; spacing / 20 for nmi)
-  int solver_iterations = 30;
+  int solver_iterations = 10;       ///< TRW-S at most; 30 gave the same field at 1.5x the time
 };
 
 FfdLevelOut ffd_level_run(const FfdLevelIn& in, const FfdLevelParams& p, const Context& ctx);
