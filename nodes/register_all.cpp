@@ -6,6 +6,7 @@
 #include "nodes/filter/register_filter.h"
 #include "nodes/image/register_image.h"
 #include "nodes/io/register_io.h"
+#include "nodes/mesh/register_mesh.h"
 #include "nodes/register/register_register.h"
 #include "nodes/transform/register_transform.h"
 #include "nodes/types/register_types.h"
@@ -20,6 +21,7 @@ void register_builtin(Registry& registry) {
   register_denoise_nodes(registry);
   register_eval_nodes(registry);
   register_transform_nodes(registry);
+  register_mesh_nodes(registry);
   register_registration_nodes(registry);
 }
 

@@ -32,6 +32,10 @@ mf_test_dir(test_denoise denoise mf_nodes TBB::tbb)
 mf_test_dir(test_io io mf_nodes)
 mf_test_dir(test_transform transform mf_nodes)
 mf_test_dir(test_register register mf_nodes)
+mf_test_dir(test_mesh mesh mf_nodes)
+# The cross-check against VTK's vtkMeshQuality: VTK stays out of nodes/mesh, only this test links it.
+find_package(VTK REQUIRED COMPONENTS FiltersVerdict CommonDataModel CommonCore)
+mf_test_dir(test_mesh_vtk mesh/vtk mf_nodes VTK::FiltersVerdict VTK::CommonDataModel VTK::CommonCore)
 # The layering check of nodes/CMakeLists.txt refuses an include of an undeclared domain (on generated files).
 add_test(NAME "the layering check refuses a header of an undeclared domain and names the fix"
          COMMAND ${CMAKE_COMMAND} -DCHECK=${PROJECT_SOURCE_DIR}/nodes/check_layering.cmake

@@ -1,4 +1,4 @@
-// Tests of nodes/mesh/jacobian (kept with the io tests until nodes/mesh has its own test target).
+// Tests of nodes/mesh/jacobian: corner Jacobians, scaled Jacobian, Jacobian ratio and volume.
 #include <catch2/catch.hpp>
 
 #include <cmath>

@@ -1,0 +1,14 @@
+#include "nodes/mesh/register_mesh.h"
+
+#include "framework/registry.h"
+#include "nodes/mesh/quality.h"
+#include "nodes/mesh/warp.h"
+
+namespace mf {
+
+void register_mesh_nodes(Registry& r) {
+  r.add(nodes::mesh::warp_node());
+  r.add(nodes::mesh::quality_node());
+}
+
+}  // namespace mf
