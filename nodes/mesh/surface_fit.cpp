@@ -1,0 +1,170 @@
+#include "nodes/mesh/surface_fit.h"
+
+#include <LBFGSB.h>
+
+#include <Eigen/Core>
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "framework/context.h"
+#include "nodes/types/bspline.h"
+
+namespace mf::nodes::mesh {
+
+namespace {
+
+// A fitted node's cubic B-spline support on the lattice: the first control point per axis and the 4 weights
+// per axis (the 64 weights are their products). Fixed for one FFD, since the node's start is.
+struct Support {
+  std::array<std::int64_t, 3> first;
+  std::array<std::array<double, 4>, 3> w;
+};
+
+Support support_of(const IndexMap& map, const Point& x) {
+  const auto t = map(x);
+  Support s;
+  for (int a = 0; a < 3; ++a) {
+    const double f = std::floor(t[a]);
+    s.first[a] = static_cast<std::int64_t>(f) - 1;
+    s.w[a] = bspline_weights(t[a] - f);
+  }
+  return s;
+}
+
+// Calls visit(coefficient offset of the control point, weight) for the support's control points inside
+// the lattice (those beyond it are zero: the node is then near the lattice's edge).
+template <class Visit>
+void for_support(const Support& s, const std::array<std::int64_t, 3>& dims, Visit&& visit) {
+  for (int k = 0; k < 4; ++k) {
+    const auto z = s.first[2] + k;
+    if (z < 0 || z >= dims[2]) continue;
+    for (int j = 0; j < 4; ++j) {
+      const auto y = s.first[1] + j;
+      if (y < 0 || y >= dims[1]) continue;
+      const double wyz = s.w[1][j] * s.w[2][k];
+      for (int i = 0; i < 4; ++i) {
+        const auto x = s.first[0] + i;
+        if (x < 0 || x >= dims[0]) continue;
+        visit(3 * (x + dims[0] * (y + dims[1] * z)), s.w[0][i] * wyz);
+      }
+    }
+  }
+}
+
+// Mean smoothed point-to-surface distance of the fitted nodes moved by the coefficients c, and its
+// gradient in c (d/dz sqrt(d^2 + eps^2) = (z - q) / sqrt(d^2 + eps^2), q the closest point: exact away
+// from the surface's medial axis).
+class Energy {
+ public:
+  Energy(const std::vector<Point>& starts, std::vector<const SurfaceLocator*> surfaces, std::vector<Support> supports,
+         const std::array<std::int64_t, 3>& dims, double epsilon)
+      : starts_(starts), surfaces_(std::move(surfaces)), supports_(std::move(supports)), dims_(dims),
+        epsilon_(epsilon), pull_(starts.size()), cost_(starts.size()) {}
+
+  double operator()(const Eigen::VectorXd& c, Eigen::VectorXd& gradient) {
+    const auto n = static_cast<std::int64_t>(starts_.size());
+    parallel_for(0, n, 64, [&](std::int64_t lo, std::int64_t hi) {
+      for (auto i = lo; i < hi; ++i) {
+        Point z = starts_[i];
+        for_support(supports_[i], dims_, [&](std::int64_t o, double w) {
+          z[0] += w * c[o], z[1] += w * c[o + 1], z[2] += w * c[o + 2];
+        });
+        const auto hit = surfaces_[i]->closest(z);
+        const double smooth = std::sqrt(hit.distance * hit.distance + epsilon_ * epsilon_);
+        cost_[i] = smooth - epsilon_;
+        for (int r = 0; r < 3; ++r) pull_[i][r] = (z[r] - hit.point[r]) / smooth;
+      }
+    });
+    gradient.setZero(c.size());
+    double energy = 0;
+    const double scale = 1.0 / static_cast<double>(std::max<std::int64_t>(n, 1));
+    for (std::int64_t i = 0; i < n; ++i) {
+      energy += cost_[i];
+      for_support(supports_[i], dims_, [&](std::int64_t o, double w) {
+        gradient[o] += scale * w * pull_[i][0], gradient[o + 1] += scale * w * pull_[i][1],
+            gradient[o + 2] += scale * w * pull_[i][2];
+      });
+    }
+    energy *= scale;
+    if (energy < best_energy_) best_energy_ = energy, best_ = c;
+    return energy;
+  }
+
+  // The best coefficients evaluated: L-BFGS-B's line search may stop (or throw) on a worse trial point.
+  const Eigen::VectorXd& best() const { return best_; }
+  double best_energy() const { return best_energy_; }
+
+ private:
+  const std::vector<Point>& starts_;
+  std::vector<const SurfaceLocator*> surfaces_;
+  std::vector<Support> supports_;
+  std::array<std::int64_t, 3> dims_;
+  double epsilon_;
+  std::vector<Point> pull_;
+  std::vector<double> cost_;
+  Eigen::VectorXd best_;
+  double best_energy_ = std::numeric_limits<double>::infinity();
+};
+
+}  // namespace
+
+Grid box_lattice(const Point& lower, const Point& upper, double spacing_mm) {
+  Grid box;
+  for (int a = 0; a < 3; ++a) {
+    box.dims[a] = 2;
+    box.origin[a] = lower[a];
+    box.spacing[a] = std::max(upper[a] - lower[a], 1e-6);
+  }
+  return covering_lattice(box, spacing_mm);
+}
+
+FfdFitResult fit_elementary_ffd(std::vector<Point>& points, const std::vector<FitTarget>& targets, const Grid& lattice,
+                                const FfdFitOptions& options) {
+  const IndexMap map(lattice);
+  std::vector<Point> starts;
+  std::vector<const SurfaceLocator*> surfaces;
+  std::vector<Support> supports;
+  for (const auto& target : targets)
+    for (auto node : target.nodes) {
+      starts.push_back(points[node]);
+      surfaces.push_back(target.surface);
+      supports.push_back(support_of(map, points[node]));
+    }
+  FfdFitResult result;
+  if (starts.empty()) return result;
+
+  const auto parameters = 3 * lattice.voxel_count();
+  Energy energy(starts, std::move(surfaces), std::move(supports), lattice.dims, options.epsilon_mm);
+  Eigen::VectorXd c = Eigen::VectorXd::Zero(parameters), lower(parameters), upper(parameters);
+  for (Eigen::Index p = 0; p < parameters; ++p) {
+    const double bound = options.bound_fraction * lattice.spacing[p % 3];
+    lower[p] = -bound, upper[p] = bound;
+  }
+  Eigen::VectorXd gradient(parameters);
+  result.energy_before = energy(c, gradient);
+
+  LBFGSpp::LBFGSBParam<double> param;
+  param.max_iterations = options.iterations;
+  param.epsilon = 1e-7;
+  param.epsilon_rel = 0;
+  LBFGSpp::LBFGSBSolver<double> solver(param);
+  double value = 0;
+  try {
+    result.iterations = solver.minimize(energy, c, value, lower, upper);
+  } catch (const std::runtime_error&) {
+    // The line search gave up (a flat or kinked energy near the optimum): keep the best point seen.
+    result.iterations = options.iterations;
+  }
+  result.energy_after = energy.best_energy();
+
+  BSplineField field(lattice);
+  field.coefficients.assign(energy.best().data(), energy.best().data() + parameters);
+  for (auto& p : points) {
+    const auto u = field.displacement(map, p);
+    for (int a = 0; a < 3; ++a) p[a] += u[a];
+  }
+  return result;
+}
+
+}  // namespace mf::nodes::mesh
