@@ -1,6 +1,7 @@
 #include "nodes/mesh/register_mesh.h"
 
 #include "framework/registry.h"
+#include "nodes/mesh/align.h"
 #include "nodes/mesh/quality.h"
 #include "nodes/mesh/refine_to_surface.h"
 #include "nodes/mesh/warp.h"
@@ -11,6 +12,7 @@ void register_mesh_nodes(Registry& r) {
   r.add(nodes::mesh::warp_node());
   r.add(nodes::mesh::quality_node());
   r.add(nodes::mesh::refine_to_surface_node());
+  r.add(nodes::mesh::align_node());
 }
 
 }  // namespace mf
