@@ -101,6 +101,15 @@ bool is_solid(CellType type) {
   return type == CellType::Hexahedron || type == CellType::Wedge || type == CellType::Tetra;
 }
 
+std::span<const int[3]> corner_neighbours(CellType type) {
+  switch (type) {
+    case CellType::Hexahedron: return kHexCorners;
+    case CellType::Wedge: return kWedgeCorners;
+    case CellType::Tetra: return kTetCorners;
+    default: return {};
+  }
+}
+
 CornerJacobians corner_jacobians(CellType type, std::span<const Point3> corners) {
   check_count(type, corners);
   switch (type) {

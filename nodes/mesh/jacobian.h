@@ -23,6 +23,11 @@ struct CornerJacobians {
 };
 CornerJacobians corner_jacobians(CellType type, std::span<const Point3> corners);
 
+/// For each corner of a volume element, its three neighbours in the order corner_jacobians takes them:
+/// corner i's Jacobian is det(p[n[i][0]] - p[i], p[n[i][1]] - p[i], p[n[i][2]] - p[i]). Empty for
+/// triangles and quads. For analytic gradients of the corner Jacobians (mesh.repair).
+std::span<const int[3]> corner_neighbours(CellType type);
+
 /// Shape measures of one element (Knupp 2000, "Achieving finite element mesh quality via optimization
 /// of the Jacobian matrix norm and associated quantities"; Verdict's normalisation).
 struct ElementQuality {

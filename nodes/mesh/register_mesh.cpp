@@ -2,6 +2,7 @@
 
 #include "framework/registry.h"
 #include "nodes/mesh/quality.h"
+#include "nodes/mesh/repair.h"
 #include "nodes/mesh/warp.h"
 
 namespace mf {
@@ -9,6 +10,7 @@ namespace mf {
 void register_mesh_nodes(Registry& r) {
   r.add(nodes::mesh::warp_node());
   r.add(nodes::mesh::quality_node());
+  r.add(nodes::mesh::repair_node());
 }
 
 }  // namespace mf
