@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <iostream>
 #include <map>
+#include <numbers>
 #include <random>
 #include <set>
 
@@ -117,7 +118,7 @@ std::vector<std::int64_t> boundary_nodes(const Mesh& m) {
 void smooth_random_warp(Mesh& m, double amplitude_mm, double wavelength_mm, unsigned seed) {
   std::mt19937 rng(seed);
   std::normal_distribution<double> normal(0, 1);
-  std::uniform_real_distribution<double> phase(0, 2 * M_PI);
+  std::uniform_real_distribution<double> phase(0, 2 * std::numbers::pi);
   struct Wave {
     std::array<double, 3> k, v;
     double phase;
@@ -126,7 +127,7 @@ void smooth_random_warp(Mesh& m, double amplitude_mm, double wavelength_mm, unsi
   for (auto& w : waves) {
     double length = 0;
     for (auto& c : w.k) c = normal(rng), length += c * c;
-    for (auto& c : w.k) c *= 2 * M_PI / wavelength_mm / std::sqrt(length);
+    for (auto& c : w.k) c *= 2 * std::numbers::pi / wavelength_mm / std::sqrt(length);
     for (auto& c : w.v) c = normal(rng) * amplitude_mm / std::sqrt(8.0);
     w.phase = phase(rng);
   }
