@@ -4,6 +4,7 @@
 #include "nodes/mesh/align.h"
 #include "nodes/mesh/quality.h"
 #include "nodes/mesh/refine_to_surface.h"
+#include "nodes/mesh/repair.h"
 #include "nodes/mesh/warp.h"
 
 namespace mf {
@@ -11,8 +12,9 @@ namespace mf {
 void register_mesh_nodes(Registry& r) {
   r.add(nodes::mesh::warp_node());
   r.add(nodes::mesh::quality_node());
-  r.add(nodes::mesh::refine_to_surface_node());
+  r.add(nodes::mesh::repair_node());
   r.add(nodes::mesh::align_node());
+  r.add(nodes::mesh::refine_to_surface_node());
 }
 
 }  // namespace mf
