@@ -6,7 +6,7 @@
 # may include. Every header is found from the project root, so include paths cannot enforce that; instead
 # check_layering.cmake runs before the domain compiles and fails the build when a file includes a header of
 # an undeclared domain (or climbs out with ".."), naming the file, the line and the fix.
-find_package(VTK REQUIRED COMPONENTS IOImage IOXML IOLegacy CommonDataModel CommonCore metaio expat)
+find_package(VTK REQUIRED COMPONENTS IOImage IOXML IOLegacy FiltersCore CommonDataModel CommonCore metaio expat)
 find_package(ZLIB REQUIRED)
 
 set(MF_DOMAINS "")
@@ -33,7 +33,7 @@ macro(mf_domain name)
 endmacro()
 
 mf_domain(types)
-mf_domain(image   DEPS types)
+mf_domain(image   DEPS types PRIVATE VTK::FiltersCore VTK::CommonDataModel VTK::CommonCore)
 mf_domain(filter  DEPS types)
 mf_domain(mesh    DEPS types)
 mf_domain(eval    DEPS types image)

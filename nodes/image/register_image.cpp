@@ -3,6 +3,7 @@
 #include "framework/registry.h"
 #include "nodes/image/arith.h"
 #include "nodes/image/crop.h"
+#include "nodes/image/isosurface.h"
 #include "nodes/image/match_intensity.h"
 #include "nodes/image/pad_common.h"
 #include "nodes/image/phantom.h"
@@ -25,6 +26,7 @@ void register_image_nodes(Registry& r) {
   r.add(nodes::image::pad_common_node());
   r.add(nodes::image::threshold_node());
   r.add(nodes::image::match_intensity_node());
+  r.add(nodes::image::isosurface_node());
 }
 
 }  // namespace mf

@@ -16,6 +16,8 @@
 #include "nodes/io/metaimage.h"
 #include "nodes/io/nifti.h"
 #include "nodes/io/read_options.h"
+#include "nodes/io/stl.h"
+#include "nodes/io/vtp.h"
 #include "nodes/io/vtu.h"
 #include "nodes/types/image.h"
 #include "nodes/types/mesh.h"
@@ -71,6 +73,11 @@ bool sniff_metaimage(std::span<const char> b) {
 }
 
 bool sniff_vtk_xml(std::span<const char> b) { return std::string_view(b.data(), b.size()).find("<VTKFile") != std::string_view::npos; }
+
+bool sniff_vtp(std::span<const char> b) {
+  const std::string_view text(b.data(), b.size());
+  return text.find("<VTKFile") != std::string_view::npos && text.find("PolyData") != std::string_view::npos;
+}
 
 bool sniff_legacy_vtk(std::span<const char> b) { return has_bytes(b, 0, "# vtk DataFile"); }
 
@@ -237,6 +244,30 @@ void write_elastix(const Value& value, const fs::path& path, const Context& ctx)
   write_elastix_transform(dynamic_cast<const Transform&>(value), path, nullptr, ctx);
 }
 
+struct SurfaceFormat {
+  std::string extension;
+  Surface (*read)(const fs::path&);
+  void (*write)(const Surface&, const fs::path&);
+  bool (*sniff)(std::span<const char>) = nullptr;
+};
+
+void add_surface_format(Registry& r, const SurfaceFormat& format) {
+  r.add_reader({Surface::kTypeName, {format.extension},
+                [format](const fs::path& path, const ReadOptions& options, const Context&) -> ValuePtr {
+                  const double scale = length_scale(options, path);
+                  auto surface = std::make_shared<Surface>(format.read(path));
+                  if (scale != 1.0)
+                    for (auto& x : surface->points)
+                      for (auto& c : x) c *= scale;
+                  return surface;
+                },
+                format.sniff});
+  r.add_writer({Surface::kTypeName, {format.extension}, [format](const Value& value, const fs::path& path, const Context&) {
+                  write_atomically(path, format.extension,
+                                   [&](const fs::path& tmp) { format.write(dynamic_cast<const Surface&>(value), tmp); });
+                }});
+}
+
 }  // namespace
 
 void register_io_formats(Registry& r) {
@@ -251,6 +282,8 @@ void register_io_formats(Registry& r) {
   add_mesh_format(r, {{".node", ".elem"}, &read_ansys, nullptr, false, false});
   add_mesh_format(r, {{".inp"}, &read_abaqus, &write_abaqus, true, false});
   add_mesh_format(r, {{".feb"}, &read_febio, &write_febio, true, false});
+  add_surface_format(r, {".vtp", &read_vtp, &write_vtp, &sniff_vtp});
+  add_surface_format(r, {".stl", &read_stl, &write_stl});
 }
 
 }  // namespace mf

@@ -1,7 +1,10 @@
 #include "nodes/mesh/register_mesh.h"
 
 #include "framework/registry.h"
+#include "nodes/mesh/label_nodes.h"
 #include "nodes/mesh/quality.h"
+#include "nodes/mesh/surface_distance.h"
+#include "nodes/mesh/voxelize.h"
 #include "nodes/mesh/warp.h"
 
 namespace mf {
@@ -9,6 +12,9 @@ namespace mf {
 void register_mesh_nodes(Registry& r) {
   r.add(nodes::mesh::warp_node());
   r.add(nodes::mesh::quality_node());
+  r.add(nodes::mesh::surface_distance_node());
+  r.add(nodes::mesh::voxelize_node());
+  r.add(nodes::mesh::label_nodes_node());
 }
 
 }  // namespace mf

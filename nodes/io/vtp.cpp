@@ -1,0 +1,94 @@
+#include "nodes/io/vtp.h"
+
+#include <vtkCellArray.h>
+#include <vtkCellArrayIterator.h>
+#include <vtkDoubleArray.h>
+#include <vtkPoints.h>
+#include <vtkPolyData.h>
+#include <vtkSmartPointer.h>
+#include <vtkXMLPolyDataReader.h>
+#include <vtkXMLPolyDataWriter.h>
+
+#include "framework/error.h"
+#include "nodes/io/volume.h"
+#include "nodes/io/vtk_messages.h"
+
+namespace mf::nodes::io {
+
+namespace {
+
+void add_polygons(vtkCellArray* cells, Surface& s, bool strips) {
+  auto it = vtk::TakeSmartPointer(cells->NewIterator());
+  for (it->GoToFirstCell(); !it->IsDoneWithTraversal(); it->GoToNextCell()) {
+    vtkIdType n;
+    const vtkIdType* ids;
+    it->GetCurrentCell(n, ids);
+    for (vtkIdType i = 2; i < n; ++i) {
+      if (!strips) s.triangles.push_back({ids[0], ids[i - 1], ids[i]});
+      else if (i % 2 == 0) s.triangles.push_back({ids[i - 2], ids[i - 1], ids[i]});
+      else s.triangles.push_back({ids[i - 1], ids[i - 2], ids[i]});  // every other strip triangle is reversed
+    }
+  }
+}
+
+}  // namespace
+
+Surface read_vtp(const std::filesystem::path& path) {
+  require_file(path);
+  const std::string name = path.string();
+  VtkMessages messages;
+  auto reader = vtkSmartPointer<vtkXMLPolyDataReader>::New();
+  messages.watch(reader);
+  if (!reader->CanReadFile(name.c_str()))
+    throw Error("'" + name + "' is not a VTK XML poly data file", "give a .vtp file (ParaView: Save Data as .vtp)");
+  reader->SetFileName(name.c_str());
+  reader->Update();
+  vtkPolyData* poly = reader->GetOutput();
+  if (messages.failed() || !poly)
+    throw Error("cannot read '" + name + "'" + (messages.failed() ? ": " + messages.errors() : std::string()),
+                "the file is truncated or corrupt; export it again");
+  Surface s;
+  const vtkIdType n = poly->GetNumberOfPoints();
+  s.points.resize(static_cast<std::size_t>(n));
+  for (vtkIdType i = 0; i < n; ++i) poly->GetPoint(i, s.points[i].data());
+  if (poly->GetPolys()) add_polygons(poly->GetPolys(), s, false);
+  if (poly->GetStrips()) add_polygons(poly->GetStrips(), s, true);
+  if (s.triangles.empty())
+    throw Error("'" + name + "' has no polygons (" + std::to_string(poly->GetNumberOfCells()) + " vertex or line cells)",
+                "give a surface file: triangles, polygons or triangle strips");
+  for (const auto& t : s.triangles)
+    for (const auto v : t)
+      if (v < 0 || v >= n)
+        throw Error("'" + name + "' has a polygon using point " + std::to_string(v) + " of " + std::to_string(n),
+                    "the file is corrupt; export it again");
+  return s;
+}
+
+void write_vtp(const Surface& surface, const std::filesystem::path& path) {
+  auto poly = vtkSmartPointer<vtkPolyData>::New();
+  auto points = vtkSmartPointer<vtkPoints>::New();
+  points->SetDataTypeToDouble();
+  points->SetNumberOfPoints(static_cast<vtkIdType>(surface.points.size()));
+  for (std::size_t i = 0; i < surface.points.size(); ++i) points->SetPoint(static_cast<vtkIdType>(i), surface.points[i].data());
+  poly->SetPoints(points);
+  auto polys = vtkSmartPointer<vtkCellArray>::New();
+  polys->AllocateExact(static_cast<vtkIdType>(surface.triangles.size()), 3 * static_cast<vtkIdType>(surface.triangles.size()));
+  for (const auto& t : surface.triangles) {
+    const vtkIdType ids[3] = {t[0], t[1], t[2]};
+    polys->InsertNextCell(3, ids);
+  }
+  poly->SetPolys(polys);
+  VtkMessages messages;
+  auto writer = vtkSmartPointer<vtkXMLPolyDataWriter>::New();
+  messages.watch(writer);
+  writer->SetInputData(poly);
+  writer->SetFileName(path.c_str());
+  writer->SetDataModeToAppended();
+  writer->EncodeAppendedDataOff();
+  writer->SetCompressorTypeToZLib();
+  if (writer->Write() != 1 || messages.failed())
+    throw Error("cannot write '" + path.string() + "'" + (messages.failed() ? ": " + messages.errors() : std::string()),
+                "check the disk space and that the folder is writable");
+}
+
+}  // namespace mf::nodes::io
