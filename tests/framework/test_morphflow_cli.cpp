@@ -528,8 +528,8 @@ TEST_CASE("info reads meshes and images without an extension by their content an
   CHECK(u.exit_code == 1);
   CHECK(u.err == "error: no reader for '" + (dir / "unknown").string() +
                      "': neither its name nor its content is of a known format\n"
-                     "help: readable extensions: .mfv .nii .nii.gz .mha .mhd .txt .vtu .vtk .node .elem .inp .feb; "
-                     "recognised by content whatever the name: .mfv, .nii/.nii.gz, .mha/.mhd, .txt, .vtu, .vtk\n");
+                     "help: readable extensions: .mfv .nii .nii.gz .mha .mhd .txt .vtu .vtk .node .elem .inp .feb .vtp .stl; "
+                     "recognised by content whatever the name: .mfv, .nii/.nii.gz, .mha/.mhd, .txt, .vtu, .vtk, .vtp\n");
 }
 
 TEST_CASE("convert and info print the readers' and writers' warnings as warning lines", "[cli]") {
