@@ -86,13 +86,11 @@ IsosurfaceOut isosurface_run(const IsosurfaceIn& in, const IsosurfaceParams& p, 
   Surface all;
   const vtkIdType n_points = poly->GetNumberOfPoints();
   all.points.resize(static_cast<std::size_t>(n_points));
-  parallel_for(0, n_points, 4096, [&](std::int64_t lo, std::int64_t hi) {
-    double x[3];
-    for (std::int64_t i = lo; i < hi; ++i) {
-      poly->GetPoint(i, x);
-      all.points[i] = source->grid.to_world({x[0], x[1], x[2]});
-    }
-  });
+  double x[3];
+  for (vtkIdType i = 0; i < n_points; ++i) {
+    poly->GetPoint(i, x);
+    all.points[i] = source->grid.to_world({x[0], x[1], x[2]});
+  }
   const bool flip = determinant(in.image->grid.direction) < 0;
   all.triangles.reserve(static_cast<std::size_t>(poly->GetNumberOfPolys()));
   auto cells = vtk::TakeSmartPointer(poly->GetPolys()->NewIterator());
