@@ -14,6 +14,8 @@ namespace mf::nodes::mesh {
 
 namespace {
 
+using Point = std::array<double, 3>;
+
 Eigen::Matrix3Xd columns(const std::vector<Point>& points) {
   Eigen::Matrix3Xd m(3, static_cast<Eigen::Index>(points.size()));
   for (std::size_t i = 0; i < points.size(); ++i) m.col(static_cast<Eigen::Index>(i)) << points[i][0], points[i][1], points[i][2];
@@ -63,7 +65,7 @@ IcpResult icp(const std::vector<Point>& x, const SurfaceLocator& surface, Affine
     parallel_for(0, static_cast<std::int64_t>(n), 256, [&](std::int64_t lo, std::int64_t hi) {
       for (auto i = lo; i < hi; ++i) {
         moved[i] = map_point(map, x[i]);
-        const auto hit = surface.closest(moved[i]);
+        const auto hit = surface.nearest(moved[i]);
         matched[i] = hit.point;
         distance[i] = hit.distance;
       }

@@ -20,7 +20,7 @@ Errors errors_of(const std::vector<Point>& points, const std::vector<std::int64_
   if (nodes.empty()) return e;
   double sum = 0, sum2 = 0;
   for (auto n : nodes) {
-    const double d = surface.closest(points[n]).distance;
+    const double d = surface.nearest(points[n]).distance;
     sum += d, sum2 += d * d;
     e.max = std::max(e.max, d);
   }
@@ -56,7 +56,7 @@ Pairing pair_set(const Mesh& mesh, const std::string& set, const Surface& surfac
   Pairing p{set, std::make_unique<SurfaceLocator>(surface), {}, 0, {}, {}};
   double nearest = std::numeric_limits<double>::infinity();
   for (auto n : it->second) {
-    const double d = p.surface->closest(mesh.points[n]).distance;
+    const double d = p.surface->nearest(mesh.points[n]).distance;
     nearest = std::min(nearest, d);
     if (d <= max_distance) p.fitted.push_back(n);
     else ++p.excluded;

@@ -2,9 +2,12 @@
 
 #include "framework/registry.h"
 #include "nodes/mesh/align.h"
+#include "nodes/mesh/label_nodes.h"
 #include "nodes/mesh/quality.h"
 #include "nodes/mesh/refine_to_surface.h"
 #include "nodes/mesh/repair.h"
+#include "nodes/mesh/surface_distance.h"
+#include "nodes/mesh/voxelize.h"
 #include "nodes/mesh/warp.h"
 
 namespace mf {
@@ -13,6 +16,9 @@ void register_mesh_nodes(Registry& r) {
   r.add(nodes::mesh::warp_node());
   r.add(nodes::mesh::quality_node());
   r.add(nodes::mesh::repair_node());
+  r.add(nodes::mesh::surface_distance_node());
+  r.add(nodes::mesh::voxelize_node());
+  r.add(nodes::mesh::label_nodes_node());
   r.add(nodes::mesh::align_node());
   r.add(nodes::mesh::refine_to_surface_node());
 }

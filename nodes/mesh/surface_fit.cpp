@@ -70,7 +70,7 @@ class Energy {
         for_support(supports_[i], dims_, [&](std::int64_t o, double w) {
           z[0] += w * c[o], z[1] += w * c[o + 1], z[2] += w * c[o + 2];
         });
-        const auto hit = surfaces_[i]->closest(z);
+        const auto hit = surfaces_[i]->nearest(z);
         const double smooth = std::sqrt(hit.distance * hit.distance + epsilon_ * epsilon_);
         cost_[i] = smooth - epsilon_;
         for (int r = 0; r < 3; ++r) pull_[i][r] = (z[r] - hit.point[r]) / smooth;

@@ -2,6 +2,7 @@
 // section 5.2.2: point-to-surface distance, eq. 5.1; control displacements bounded by 0.4 spacing so the
 // FFD is diffeomorphic). The forward map: points are moved, x -> x + u(x).
 #pragma once
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -9,6 +10,8 @@
 #include "nodes/types/grid.h"
 
 namespace mf::nodes::mesh {
+
+using Point = std::array<double, 3>;
 
 /// Nodes (indices into the point array) to pull onto one surface.
 struct FitTarget {

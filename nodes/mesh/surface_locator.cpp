@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <string>
 
 #include "framework/error.h"
 
@@ -11,144 +10,238 @@ namespace mf::nodes::mesh {
 
 namespace {
 
-Point sub(const Point& a, const Point& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
-double dot(const Point& a, const Point& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
-Point along(const Point& a, const Point& d, double t) { return {a[0] + t * d[0], a[1] + t * d[1], a[2] + t * d[2]}; }
-double distance2(const Point& a, const Point& b) {
-  const Point d = sub(a, b);
-  return dot(d, d);
+using P = std::array<double, 3>;
+constexpr int kLeafSize = 4;
+
+P sub(const P& a, const P& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
+P add_scaled(const P& a, const P& d, double t) { return {a[0] + t * d[0], a[1] + t * d[1], a[2] + t * d[2]}; }
+double dot(const P& a, const P& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+P cross(const P& a, const P& b) { return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]}; }
+double norm(const P& a) { return std::sqrt(dot(a, a)); }
+void accumulate(P& into, const P& v, double w) {
+  for (int d = 0; d < 3; ++d) into[d] += w * v[d];
 }
 
-// About this many cells at most: a query then touches few empty cells, and the grid stays small beside
-// the surface itself.
-constexpr double kMaxCells = 1 << 21;
+// Closest point of segment [a, b] to p, and its parameter t in [0, 1].
+double segment_parameter(const P& p, const P& a, const P& b) {
+  const P ab = sub(b, a);
+  const double len2 = dot(ab, ab);
+  return len2 > 0 ? std::clamp(dot(sub(p, a), ab) / len2, 0.0, 1.0) : 0.0;
+}
+
+TrianglePoint on_edge(const P& a, const P& b, double t, TriangleFeature edge, TriangleFeature at_a, TriangleFeature at_b) {
+  if (t <= 0) return {a, at_a};
+  if (t >= 1) return {b, at_b};
+  return {add_scaled(a, sub(b, a), t), edge};
+}
+
+// A triangle of no area: the nearest of its three edges.
+TrianglePoint closest_on_degenerate(const P& p, const P& a, const P& b, const P& c) {
+  using F = TriangleFeature;
+  const TrianglePoint candidates[3] = {on_edge(a, b, segment_parameter(p, a, b), F::EdgeAB, F::VertexA, F::VertexB),
+                                       on_edge(b, c, segment_parameter(p, b, c), F::EdgeBC, F::VertexB, F::VertexC),
+                                       on_edge(c, a, segment_parameter(p, c, a), F::EdgeCA, F::VertexC, F::VertexA)};
+  const TrianglePoint* best = &candidates[0];
+  for (const auto& q : candidates)
+    if (dot(sub(p, q.point), sub(p, q.point)) < dot(sub(p, best->point), sub(p, best->point))) best = &q;
+  return *best;
+}
+
+double box_distance2(const P& p, const P& lo, const P& hi) {
+  double d2 = 0;
+  for (int d = 0; d < 3; ++d) {
+    const double e = std::max({lo[d] - p[d], 0.0, p[d] - hi[d]});
+    d2 += e * e;
+  }
+  return d2;
+}
+
+// The angle at corner a of triangle (a, b, c), radians.
+double corner_angle(const P& a, const P& b, const P& c) {
+  const P u = sub(b, a), v = sub(c, a);
+  return std::atan2(norm(cross(u, v)), dot(u, v));
+}
 
 }  // namespace
 
-// Ericson's Voronoi-region walk: which vertex, edge or the face interior p projects onto.
-Point closest_point_on_triangle(const Point& p, const Point& a, const Point& b, const Point& c) {
-  const Point ab = sub(b, a), ac = sub(c, a), ap = sub(p, a);
+TrianglePoint closest_on_triangle(const P& p, const P& a, const P& b, const P& c) {
+  // Ericson's Voronoi-region walk; each division is guarded so a sliver cannot divide by zero.
+  using F = TriangleFeature;
+  const P ab = sub(b, a), ac = sub(c, a), ap = sub(p, a);
   const double d1 = dot(ab, ap), d2 = dot(ac, ap);
-  if (d1 <= 0 && d2 <= 0) return a;
-  const Point bp = sub(p, b);
+  if (d1 <= 0 && d2 <= 0) return {a, F::VertexA};
+  const P bp = sub(p, b);
   const double d3 = dot(ab, bp), d4 = dot(ac, bp);
-  if (d3 >= 0 && d4 <= d3) return b;
+  if (d3 >= 0 && d4 <= d3) return {b, F::VertexB};
   const double vc = d1 * d4 - d3 * d2;
-  if (vc <= 0 && d1 >= 0 && d3 <= 0) return along(a, ab, d1 / (d1 - d3));
-  const Point cp = sub(p, c);
+  if (vc <= 0 && d1 >= 0 && d3 <= 0 && d1 - d3 > 0) return {add_scaled(a, ab, d1 / (d1 - d3)), F::EdgeAB};
+  const P cp = sub(p, c);
   const double d5 = dot(ab, cp), d6 = dot(ac, cp);
-  if (d6 >= 0 && d5 <= d6) return c;
+  if (d6 >= 0 && d5 <= d6) return {c, F::VertexC};
   const double vb = d5 * d2 - d1 * d6;
-  if (vb <= 0 && d2 >= 0 && d6 <= 0) return along(a, ac, d2 / (d2 - d6));
+  if (vb <= 0 && d2 >= 0 && d6 <= 0 && d2 - d6 > 0) return {add_scaled(a, ac, d2 / (d2 - d6)), F::EdgeCA};
   const double va = d3 * d6 - d5 * d4;
-  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) return along(b, sub(c, b), (d4 - d3) / ((d4 - d3) + (d5 - d6)));
-  const double denominator = va + vb + vc;
-  if (!(denominator > 0)) return a;  // a degenerate (zero-area) triangle whose vertex regions did not catch p
-  const double v = vb / denominator, w = vc / denominator;
-  return {a[0] + ab[0] * v + ac[0] * w, a[1] + ab[1] * v + ac[1] * w, a[2] + ab[2] * v + ac[2] * w};
+  if (va <= 0 && d4 - d3 >= 0 && d5 - d6 >= 0 && (d4 - d3) + (d5 - d6) > 0)
+    return {add_scaled(b, sub(c, b), (d4 - d3) / ((d4 - d3) + (d5 - d6))), F::EdgeBC};
+  const double sum = va + vb + vc;
+  if (!(sum > 0)) return closest_on_degenerate(p, a, b, c);
+  P q = add_scaled(a, ab, vb / sum);
+  return {add_scaled(q, ac, vc / sum), F::Face};
 }
 
-SurfaceLocator::SurfaceLocator(const Surface& surface) : surface_(surface) {
-  const auto& pts = surface.points;
-  if (surface.triangles.empty())
-    throw Error("the surface has no triangle", "check the surface's source, e.g. the isosurface threshold");
-  const auto n = static_cast<std::int64_t>(pts.size());
-  for (std::size_t t = 0; t < surface.triangles.size(); ++t)
-    for (auto v : surface.triangles[t])
-      if (v < 0 || v >= n)
-        throw Error("the surface's triangle " + std::to_string(t) + " names vertex " + std::to_string(v) + " of " +
-                        std::to_string(n),
-                    "the surface is malformed: regenerate it");
-  Point upper;
-  lower_.fill(std::numeric_limits<double>::infinity());
-  upper.fill(-std::numeric_limits<double>::infinity());
-  double edges = 0;
-  for (const auto& tri : surface.triangles) {
-    for (int a = 0; a < 3; ++a) {
-      for (int k = 0; k < 3; ++k) {
-        lower_[k] = std::min(lower_[k], pts[tri[a]][k]);
-        upper[k] = std::max(upper[k], pts[tri[a]][k]);
-      }
-      edges += std::sqrt(distance2(pts[tri[a]], pts[tri[(a + 1) % 3]]));
-    }
+SurfaceLocator::SurfaceLocator(const Surface& s) {
+  const auto n_points = static_cast<std::int64_t>(s.points.size());
+  if (s.triangles.empty())
+    throw Error("the surface has no triangles", "give a non-empty surface (e.g. image.isosurface at a threshold the image crosses)");
+  if (s.triangles.size() > static_cast<std::size_t>(std::numeric_limits<std::int32_t>::max() / 2))
+    throw Error("the surface has too many triangles (" + std::to_string(s.triangles.size()) + ")",
+                "decimate it below a billion triangles");
+  for (std::size_t t = 0; t < s.triangles.size(); ++t)
+    for (const auto v : s.triangles[t])
+      if (v < 0 || v >= n_points)
+        throw Error("surface triangle " + std::to_string(t) + " uses point " + std::to_string(v) + " of " +
+                        std::to_string(n_points),
+                    "the surface is corrupt; write it again");
+
+  // Pseudo-normals (Baerentzen & Aanaes 2005): face normals, their angle-weighted sum at vertices and
+  // their plain sum at edges; the sign of (p - q) . N at the nearest point q is then the inside test.
+  const std::size_t n = s.triangles.size();
+  face_normal_.resize(n);
+  vertex_normal_.assign(s.points.size(), {0, 0, 0});
+  for (std::size_t t = 0; t < n; ++t) {
+    const auto& tri = s.triangles[t];
+    const P &a = s.points[tri[0]], &b = s.points[tri[1]], &c = s.points[tri[2]];
+    P nf = cross(sub(b, a), sub(c, a));
+    const double len = norm(nf);
+    nf = len > 0 ? P{nf[0] / len, nf[1] / len, nf[2] / len} : P{0, 0, 0};
+    face_normal_[t] = nf;
+    accumulate(vertex_normal_[tri[0]], nf, corner_angle(a, b, c));
+    accumulate(vertex_normal_[tri[1]], nf, corner_angle(b, c, a));
+    accumulate(vertex_normal_[tri[2]], nf, corner_angle(c, a, b));
   }
-  // Cells about two mean edges wide hold a handful of triangles each.
-  double h = std::max(2 * edges / (3.0 * static_cast<double>(surface.triangles.size())), 1e-6);
-  auto count = [&](double size) {
-    double cells = 1;
-    for (int k = 0; k < 3; ++k) cells *= std::floor((upper[k] - lower_[k]) / size) + 1;
-    return cells;
+  struct EdgeUse {
+    std::int64_t lo, hi;
+    std::int32_t triangle;
+    int local;
   };
-  while (count(h) > kMaxCells) h *= 1.25;
-  for (int k = 0; k < 3; ++k) {
-    dims_[k] = static_cast<std::int64_t>(std::floor((upper[k] - lower_[k]) / h)) + 1;
-    cell_[k] = h;
+  std::vector<EdgeUse> uses;
+  uses.reserve(3 * n);
+  for (std::size_t t = 0; t < n; ++t)
+    for (int e = 0; e < 3; ++e) {
+      const auto u = s.triangles[t][e], v = s.triangles[t][(e + 1) % 3];
+      uses.push_back({std::min(u, v), std::max(u, v), static_cast<std::int32_t>(t), e});
+    }
+  std::sort(uses.begin(), uses.end(), [](const EdgeUse& x, const EdgeUse& y) {
+    return x.lo != y.lo ? x.lo < y.lo : x.hi < y.hi;
+  });
+  edge_of_.resize(n);
+  for (std::size_t i = 0; i < uses.size();) {
+    std::size_t j = i;
+    P sum{0, 0, 0};
+    for (; j < uses.size() && uses[j].lo == uses[i].lo && uses[j].hi == uses[i].hi; ++j)
+      accumulate(sum, face_normal_[uses[j].triangle], 1.0);
+    const auto id = static_cast<std::int32_t>(edge_normal_.size());
+    edge_normal_.push_back(sum);
+    for (std::size_t k = i; k < j; ++k) edge_of_[uses[k].triangle][uses[k].local] = id;
+    i = j;
   }
 
-  // Each triangle goes into every cell its bounding box touches (two passes: counts, then ids).
-  const std::int64_t cells = dims_[0] * dims_[1] * dims_[2];
-  start_.assign(cells + 1, 0);
-  auto for_cells = [&](const std::array<std::int64_t, 3>& tri, auto&& visit) {
-    std::array<std::int64_t, 3> lo, hi;
-    for (int k = 0; k < 3; ++k) {
-      const double a = pts[tri[0]][k], b = pts[tri[1]][k], c = pts[tri[2]][k];
-      lo[k] = cell_of(k, std::min({a, b, c}));
-      hi[k] = cell_of(k, std::max({a, b, c}));
-    }
-    for (auto z = lo[2]; z <= hi[2]; ++z)
-      for (auto y = lo[1]; y <= hi[1]; ++y)
-        for (auto x = lo[0]; x <= hi[0]; ++x) visit(x + dims_[0] * (y + dims_[1] * z));
-  };
-  for (const auto& tri : surface.triangles) for_cells(tri, [&](std::int64_t c) { ++start_[c + 1]; });
-  for (std::int64_t c = 0; c < cells; ++c) start_[c + 1] += start_[c];
-  triangles_.resize(static_cast<std::size_t>(start_[cells]));
-  std::vector<std::int64_t> fill(start_.begin(), start_.end() - 1);
-  for (std::size_t t = 0; t < surface.triangles.size(); ++t)
-    for_cells(surface.triangles[t], [&](std::int64_t c) { triangles_[fill[c]++] = static_cast<std::int64_t>(t); });
+  order_.resize(n);
+  std::vector<P> centroids(n);
+  for (std::size_t t = 0; t < n; ++t) {
+    order_[t] = static_cast<std::int32_t>(t);
+    const auto& tri = s.triangles[t];
+    for (int d = 0; d < 3; ++d) centroids[t][d] = (s.points[tri[0]][d] + s.points[tri[1]][d] + s.points[tri[2]][d]) / 3;
+  }
+  corners_.resize(n);
+  for (std::size_t t = 0; t < n; ++t)
+    corners_[t] = {s.points[s.triangles[t][0]], s.points[s.triangles[t][1]], s.points[s.triangles[t][2]]};
+  nodes_.reserve(2 * n / kLeafSize + 2);
+  build(0, static_cast<std::int32_t>(n), centroids);
+  std::vector<std::array<P, 3>> ordered(n);
+  for (std::size_t i = 0; i < n; ++i) ordered[i] = corners_[order_[i]];
+  corners_ = std::move(ordered);
+  vertex_index_.resize(n);
+  for (std::size_t i = 0; i < n; ++i) vertex_index_[i] = s.triangles[order_[i]];
 }
 
-std::int64_t SurfaceLocator::cell_of(int axis, double x) const {
-  const double c = std::floor((x - lower_[axis]) / cell_[axis]);
-  return static_cast<std::int64_t>(std::clamp(c, 0.0, static_cast<double>(dims_[axis] - 1)));
+std::int32_t SurfaceLocator::build(std::int32_t first, std::int32_t count, std::vector<P>& centroids) {
+  const auto id = static_cast<std::int32_t>(nodes_.size());
+  nodes_.push_back({});
+  Node node;
+  node.lo.fill(std::numeric_limits<double>::infinity());
+  node.hi.fill(-std::numeric_limits<double>::infinity());
+  P clo = node.lo, chi = node.hi;
+  for (std::int32_t i = first; i < first + count; ++i) {
+    for (const auto& corner : corners_[order_[i]])
+      for (int d = 0; d < 3; ++d) node.lo[d] = std::min(node.lo[d], corner[d]), node.hi[d] = std::max(node.hi[d], corner[d]);
+    const auto& c = centroids[order_[i]];
+    for (int d = 0; d < 3; ++d) clo[d] = std::min(clo[d], c[d]), chi[d] = std::max(chi[d], c[d]);
+  }
+  if (count <= kLeafSize) {
+    node.first = first;
+    node.count = count;
+    nodes_[id] = node;
+    return id;
+  }
+  int axis = 0;
+  for (int d = 1; d < 3; ++d)
+    if (chi[d] - clo[d] > chi[axis] - clo[axis]) axis = d;
+  const std::int32_t half = count / 2;
+  std::nth_element(order_.begin() + first, order_.begin() + first + half, order_.begin() + first + count,
+                   [&](std::int32_t x, std::int32_t y) { return centroids[x][axis] < centroids[y][axis]; });
+  node.left = build(first, half, centroids);
+  node.right = build(first + half, count - half, centroids);
+  nodes_[id] = node;
+  return id;
 }
 
-SurfaceLocator::Hit SurfaceLocator::closest(const Point& p) const {
-  const std::array<std::int64_t, 3> c = {cell_of(0, p[0]), cell_of(1, p[1]), cell_of(2, p[2])};
-  std::int64_t last_ring = 0;
-  for (int k = 0; k < 3; ++k) last_ring = std::max({last_ring, c[k], dims_[k] - 1 - c[k]});
-  const double h = std::min({cell_[0], cell_[1], cell_[2]});
-  Hit best;
+SurfaceHit SurfaceLocator::nearest(const P& p) const {
   double best2 = std::numeric_limits<double>::infinity();
-  auto visit = [&](std::int64_t x, std::int64_t y, std::int64_t z) {
-    if (x < 0 || y < 0 || z < 0 || x >= dims_[0] || y >= dims_[1] || z >= dims_[2]) return;
-    const std::int64_t cell = x + dims_[0] * (y + dims_[1] * z);
-    for (auto i = start_[cell]; i < start_[cell + 1]; ++i) {
-      const auto& tri = surface_.triangles[triangles_[i]];
-      const Point q = closest_point_on_triangle(p, surface_.points[tri[0]], surface_.points[tri[1]], surface_.points[tri[2]]);
-      const double d2 = distance2(p, q);
-      if (d2 < best2) {
-        best2 = d2;
-        best.point = q;
-        best.triangle = triangles_[i];
+  std::int32_t best_at = -1;
+  TrianglePoint best{};
+  std::int32_t stack[128];
+  int top = 0;
+  stack[top++] = 0;
+  while (top > 0) {
+    const Node& node = nodes_[stack[--top]];
+    if (box_distance2(p, node.lo, node.hi) >= best2) continue;
+    if (node.count > 0) {
+      for (std::int32_t i = node.first; i < node.first + node.count; ++i) {
+        const auto& c = corners_[i];
+        const auto q = closest_on_triangle(p, c[0], c[1], c[2]);
+        const P d = sub(p, q.point);
+        const double d2 = dot(d, d);
+        if (d2 < best2) best2 = d2, best_at = i, best = q;
       }
+      continue;
     }
-  };
-  for (std::int64_t r = 0; r <= last_ring; ++r) {
-    // The shell of cells at Chebyshev index distance r: any point in it is at least (r - 1) h from p.
-    for (auto dz = -r; dz <= r; ++dz)
-      for (auto dy = -r; dy <= r; ++dy) {
-        if (std::abs(dz) == r || std::abs(dy) == r) {
-          for (auto dx = -r; dx <= r; ++dx) visit(c[0] + dx, c[1] + dy, c[2] + dz);
-        } else {
-          visit(c[0] - r, c[1] + dy, c[2] + dz);
-          if (r > 0) visit(c[0] + r, c[1] + dy, c[2] + dz);
-        }
-      }
-    // The next shell is at least r h away.
-    if (best.triangle >= 0 && best2 <= (r * h) * (r * h)) break;
+    // Visit the nearer child first (pushed last), so the bound tightens early.
+    const double dl = box_distance2(p, nodes_[node.left].lo, nodes_[node.left].hi);
+    const double dr = box_distance2(p, nodes_[node.right].lo, nodes_[node.right].hi);
+    const bool left_first = dl <= dr;
+    const std::int32_t near_child = left_first ? node.left : node.right, far_child = left_first ? node.right : node.left;
+    if ((left_first ? dr : dl) < best2) stack[top++] = far_child;
+    if ((left_first ? dl : dr) < best2) stack[top++] = near_child;
   }
-  best.distance = std::sqrt(best2);
-  return best;
+  const std::int32_t t = order_[best_at];
+  P normal{};
+  using F = TriangleFeature;
+  switch (best.feature) {
+    case F::Face: normal = face_normal_[t]; break;
+    case F::EdgeAB: normal = edge_normal_[edge_of_[t][0]]; break;
+    case F::EdgeBC: normal = edge_normal_[edge_of_[t][1]]; break;
+    case F::EdgeCA: normal = edge_normal_[edge_of_[t][2]]; break;
+    case F::VertexA: normal = vertex_normal_[vertex_index_[best_at][0]]; break;
+    case F::VertexB: normal = vertex_normal_[vertex_index_[best_at][1]]; break;
+    case F::VertexC: normal = vertex_normal_[vertex_index_[best_at][2]]; break;
+  }
+  SurfaceHit hit;
+  hit.distance = std::sqrt(best2);
+  hit.point = best.point;
+  hit.triangle = t;
+  hit.signed_distance = dot(sub(p, best.point), normal) < 0 ? -hit.distance : hit.distance;
+  return hit;
 }
 
 }  // namespace mf::nodes::mesh

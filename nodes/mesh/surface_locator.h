@@ -1,6 +1,5 @@
-// Closest points on a triangle surface: the exact point-triangle projection (Ericson, Real-Time Collision
-// Detection, 5.1.5) over a uniform grid of triangle buckets searched in growing shells, so a query costs a
-// few dozen triangles instead of all of them. Shared by the nodes that fit meshes to surfaces.
+// Closest point on a triangle surface (exact point-to-triangle distance, bounding-volume hierarchy) and
+// its sign by the angle-weighted pseudo-normal (Baerentzen & Aanaes 2005).
 #pragma once
 #include <array>
 #include <cstdint>
@@ -10,30 +9,51 @@
 
 namespace mf::nodes::mesh {
 
-using Point = std::array<double, 3>;
+/// Where on a triangle (a, b, c) the closest point lies.
+enum class TriangleFeature : std::uint8_t { Face, EdgeAB, EdgeBC, EdgeCA, VertexA, VertexB, VertexC };
 
-/// The closest point of triangle (a, b, c) to p.
-Point closest_point_on_triangle(const Point& p, const Point& a, const Point& b, const Point& c);
+struct TrianglePoint {
+  std::array<double, 3> point{};
+  TriangleFeature feature = TriangleFeature::Face;
+};
+/// The closest point of triangle (a, b, c) to p (Ericson, Real-Time Collision Detection, 5.1.5); a
+/// degenerate triangle is treated as its edges.
+TrianglePoint closest_on_triangle(const std::array<double, 3>& p, const std::array<double, 3>& a,
+                                  const std::array<double, 3>& b, const std::array<double, 3>& c);
 
+struct SurfaceHit {
+  double distance = 0;         ///< mm, >= 0
+  double signed_distance = 0;  ///< +distance outside, -distance inside (by the pseudo-normal)
+  std::array<double, 3> point{};
+  std::int64_t triangle = -1;
+};
+
+/// A surface prepared for nearest-point queries (it keeps its own copy of the corners): a BVH of triangle
+/// boxes (median split on the longest axis, 4 triangles a leaf), and pseudo-normals at faces, edges and
+/// vertices. Queries are const and thread-safe. The sign is meaningful for a closed surface whose triangles' right-hand
+/// normals point outwards; on an open or inconsistently oriented surface it is that of the nearest
+/// feature's pseudo-normal.
 class SurfaceLocator {
  public:
-  struct Hit {
-    Point point;               ///< the closest surface point, world mm
-    double distance = 0;       ///< |p - point|, mm
-    std::int64_t triangle = -1;
-  };
-  /// Throws mf::Error if the surface has no triangle or a triangle names a missing vertex. Keeps a
-  /// reference: `surface` must outlive the locator.
+  /// Throws mf::Error for a surface without triangles or with a vertex index out of range.
   explicit SurfaceLocator(const Surface& surface);
-  /// The closest point of the surface to p (any p, inside or outside the surface's bounding box).
-  Hit closest(const Point& p) const;
+  SurfaceHit nearest(const std::array<double, 3>& p) const;
 
  private:
-  std::int64_t cell_of(int axis, double x) const;
-  const Surface& surface_;
-  Point lower_{}, cell_{};
-  std::array<std::int64_t, 3> dims_{};
-  std::vector<std::int64_t> start_, triangles_;  ///< CSR buckets: cell -> triangle ids
+  struct Node {
+    std::array<double, 3> lo, hi;
+    std::int32_t first = 0, count = 0;  ///< leaf: triangles order_[first .. first+count); inner: count 0
+    std::int32_t left = -1, right = -1;
+  };
+  std::int32_t build(std::int32_t first, std::int32_t count, std::vector<std::array<double, 3>>& centroids);
+
+  std::vector<Node> nodes_;
+  std::vector<std::int32_t> order_;                       ///< BVH position -> triangle index
+  std::vector<std::array<std::array<double, 3>, 3>> corners_;  ///< triangle corners in BVH order
+  std::vector<std::array<std::int64_t, 3>> vertex_index_;      ///< triangle point indices in BVH order
+  std::vector<std::array<double, 3>> face_normal_, vertex_normal_;
+  std::vector<std::array<std::int32_t, 3>> edge_of_;  ///< per triangle: edges ab, bc, ca
+  std::vector<std::array<double, 3>> edge_normal_;
 };
 
 }  // namespace mf::nodes::mesh
