@@ -8,6 +8,7 @@
 #include "framework/error.h"
 #include "framework/registry.h"
 #include "nodes/io/abaqus.h"
+#include "nodes/io/csv.h"
 #include "nodes/io/ansys.h"
 #include "nodes/io/elastix_transform.h"
 #include "nodes/io/febio.h"
@@ -21,6 +22,7 @@
 #include "nodes/io/vtu.h"
 #include "nodes/types/image.h"
 #include "nodes/types/mesh.h"
+#include "nodes/types/scalars.h"
 #include "nodes/types/transform.h"
 
 namespace mf {
@@ -284,6 +286,12 @@ void register_io_formats(Registry& r) {
   add_mesh_format(r, {{".feb"}, &read_febio, &write_febio, true, false});
   add_surface_format(r, {".vtp", &read_vtp, &write_vtp, &sniff_vtp});
   add_surface_format(r, {".stl", &read_stl, &write_stl});
+  r.add_writer({Table::kTypeName, {".csv"}, [](const Value& value, const fs::path& path, const Context&) {
+                  write_atomically(path, ".csv", [&](const fs::path& tmp) { write_table_csv(dynamic_cast<const Table&>(value), tmp); });
+                }});
+  r.add_writer({Scalars::kTypeName, {".csv"}, [](const Value& value, const fs::path& path, const Context&) {
+                  write_atomically(path, ".csv", [&](const fs::path& tmp) { write_scalars_csv(dynamic_cast<const Scalars&>(value), tmp); });
+                }});
 }
 
 }  // namespace mf

@@ -15,6 +15,7 @@ namespace mf::nodes::mesh {
 namespace {
 
 using Point = std::array<double, 3>;
+constexpr Affine kIdentity{1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0};
 
 Eigen::Matrix3Xd columns(const std::vector<Point>& points) {
   Eigen::Matrix3Xd m(3, static_cast<Eigen::Index>(points.size()));
@@ -161,7 +162,11 @@ AlignOut align_run(const AlignIn& in, const AlignParams& p, const Context& ctx) 
 
   // The starts: the landmarks' map, or the principal axes in their 4 right-handed sign choices.
   std::vector<Affine> starts;
-  if (!marks_from.empty()) {
+  if (p.start == "current") {
+    if (!marks_from.empty())
+      throw Error("param 'start' is 'current' but landmarks are given", "give one of them: start: auto uses the landmarks");
+    starts.push_back(kIdentity);
+  } else if (!marks_from.empty()) {
     starts.push_back(fit_map(marks_from, marks_to, p.transform));
   } else {
     const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(set_cov), et(surface_cov);
@@ -176,10 +181,9 @@ AlignOut align_run(const AlignIn& in, const AlignParams& p, const Context& ctx) 
       starts.push_back(from_matrix(m));
     }
   }
-  Affine identity{1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0};
   AlignParams no_steps = p;
   no_steps.iterations = 0;
-  const double before = icp(x, surface, identity, no_steps, ctx).mean;
+  const double before = icp(x, surface, kIdentity, no_steps, ctx).mean;
   IcpResult best;
   best.mean = std::numeric_limits<double>::infinity();
   double initial = 0;
@@ -231,6 +235,9 @@ NodeType align_node() {
       .param("landmarks", &AlignParams::landmarks, "mm", any_value(),
              "start: groups of node index (0-based, the .vtu point id), x, y, z (world mm, RAS) — at least 3 pairs "
              "(4 for affine); none: principal axes")
+      .choice("start", &AlignParams::start, {"auto", "current"},
+              "auto: from the landmarks when given, else from the principal axes; current: from the mesh as it is "
+              "(a mesh already roughly in place, e.g. after an earlier mesh.align)")
       .param("iterations", &AlignParams::iterations, "", in_range(0, 10000), "ICP iterations at most")
       .param("trim_fraction", &AlignParams::trim_fraction, "", in_range(0, 0.9),
              "fraction of the worst matches left out of each fit (parts of the set the surface lacks)")

@@ -24,6 +24,7 @@ struct AlignParams {
   std::string set = "skin";
   std::string transform = "similarity";  ///< rigid | similarity | affine
   std::vector<double> landmarks;         ///< node index, x, y, z (world mm), repeated
+  std::string start = "auto";            ///< auto (landmarks, else principal axes) | current
   int iterations = 100;
   double trim_fraction = 0.1;  ///< the worst matches dropped at each ICP step
 };

@@ -99,6 +99,7 @@ RefineOut refine_to_surface_run(const RefineIn& in, const RefineParams& p, const
   FfdFitOptions options;
   options.bound_fraction = p.bound_fraction;
   options.iterations = p.iterations;
+  options.smoothness = p.smoothness;
   double spacing = p.spacing_mm, first_energy = 0, last_energy = 0;
   for (int level = 0; level < p.levels; ++level, spacing /= 2) {
     const Grid lattice = box_lattice(lower, upper, spacing);
@@ -171,6 +172,11 @@ NodeType refine_to_surface_node() {
       .param("max_distance_mm", &RefineParams::max_distance_mm, "mm", at_least(0),
              "nodes of a set farther than this from its surface at the start are not fitted (parts of the model "
              "outside the image); counted in <set>_excluded")
+      .param("smoothness", &RefineParams::smoothness, "mm", at_least(0),
+             "weight of the FFD's membrane energy (squared control-point differences over the spacing, per "
+             "fitted node) against the mean distance: 0 = the thesis's pure distance fit; raise it when the "
+             "mesh starts far from the surface or few nodes pin a region, so the fit bends less and thin "
+             "elements stay valid")
       .run(&refine_to_surface_run);
 }
 

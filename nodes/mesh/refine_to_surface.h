@@ -28,6 +28,7 @@ struct RefineParams {
   double bound_fraction = 0.4;
   double margin_fraction = 0.1;  ///< the FFD box: the mesh's bounding box grown by this on each side
   double max_distance_mm = 10;
+  double smoothness = 0;
 };
 
 RefineOut refine_to_surface_run(const RefineIn& in, const RefineParams& p, const Context& ctx);

@@ -58,9 +58,10 @@ void for_support(const Support& s, const std::array<std::int64_t, 3>& dims, Visi
 class Energy {
  public:
   Energy(const std::vector<Point>& starts, std::vector<const SurfaceLocator*> surfaces, std::vector<Support> supports,
-         const std::array<std::int64_t, 3>& dims, double epsilon)
-      : starts_(starts), surfaces_(std::move(surfaces)), supports_(std::move(supports)), dims_(dims),
-        epsilon_(epsilon), pull_(starts.size()), cost_(starts.size()) {}
+         const Grid& lattice, const FfdFitOptions& options)
+      : starts_(starts), surfaces_(std::move(surfaces)), supports_(std::move(supports)), dims_(lattice.dims),
+        spacing_(lattice.spacing), epsilon_(options.epsilon_mm), smoothness_(options.smoothness),
+        pull_(starts.size()), cost_(starts.size()) {}
 
   double operator()(const Eigen::VectorXd& c, Eigen::VectorXd& gradient) {
     const auto n = static_cast<std::int64_t>(starts_.size());
@@ -87,8 +88,33 @@ class Energy {
       });
     }
     energy *= scale;
+    energy += membrane(c, gradient, scale);
     if (energy < best_energy_) best_energy_ = energy, best_ = c;
     return energy;
+  }
+
+  // smoothness x scale x sum over lattice edges of |c_p - c_q|^2 / h_axis^2, and its gradient.
+  double membrane(const Eigen::VectorXd& c, Eigen::VectorXd& gradient, double scale) const {
+    if (smoothness_ <= 0) return 0;
+    double sum = 0;
+    const std::array<std::int64_t, 3> step = {3, 3 * dims_[0], 3 * dims_[0] * dims_[1]};
+    for (std::int64_t z = 0; z < dims_[2]; ++z)
+      for (std::int64_t y = 0; y < dims_[1]; ++y)
+        for (std::int64_t x = 0; x < dims_[0]; ++x) {
+          const std::int64_t o = 3 * (x + dims_[0] * (y + dims_[1] * z));
+          const std::array<bool, 3> has = {x + 1 < dims_[0], y + 1 < dims_[1], z + 1 < dims_[2]};
+          for (int a = 0; a < 3; ++a) {
+            if (!has[a]) continue;
+            const double w = smoothness_ * scale / (spacing_[a] * spacing_[a]);
+            for (int r = 0; r < 3; ++r) {
+              const double d = c[o + step[a] + r] - c[o + r];
+              sum += w * d * d;
+              gradient[o + step[a] + r] += 2 * w * d;
+              gradient[o + r] -= 2 * w * d;
+            }
+          }
+        }
+    return sum;
   }
 
   // The best coefficients evaluated: L-BFGS-B's line search may stop (or throw) on a worse trial point.
@@ -100,7 +126,8 @@ class Energy {
   std::vector<const SurfaceLocator*> surfaces_;
   std::vector<Support> supports_;
   std::array<std::int64_t, 3> dims_;
-  double epsilon_;
+  std::array<double, 3> spacing_;
+  double epsilon_, smoothness_;
   std::vector<Point> pull_;
   std::vector<double> cost_;
   Eigen::VectorXd best_;
@@ -135,7 +162,7 @@ FfdFitResult fit_elementary_ffd(std::vector<Point>& points, const std::vector<Fi
   if (starts.empty()) return result;
 
   const auto parameters = 3 * lattice.voxel_count();
-  Energy energy(starts, std::move(surfaces), std::move(supports), lattice.dims, options.epsilon_mm);
+  Energy energy(starts, std::move(surfaces), std::move(supports), lattice, options);
   Eigen::VectorXd c = Eigen::VectorXd::Zero(parameters), lower(parameters), upper(parameters);
   for (Eigen::Index p = 0; p < parameters; ++p) {
     const double bound = options.bound_fraction * lattice.spacing[p % 3];

@@ -23,6 +23,10 @@ struct FfdFitOptions {
   double bound_fraction = 0.4;  ///< |control displacement| per axis <= this x the lattice spacing
   int iterations = 20;          ///< L-BFGS-B iterations
   double epsilon_mm = 0.05;     ///< the distance is sqrt(d^2 + eps^2) - eps: smooth at 0, |d| beyond
+  /// Weight of the membrane term: the sum over lattice edges of |c_p - c_q|^2 / spacing^2 (the FFD's strain),
+  /// divided by the fitted node count, in mm. Keeps control points that few nodes pin from swinging to their
+  /// bounds and dragging unfitted nodes (and thin elements) with them.
+  double smoothness = 0;
 };
 
 struct FfdFitResult {
