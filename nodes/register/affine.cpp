@@ -2,6 +2,7 @@
 
 #include <Eigen/Dense>
 #include <algorithm>
+#include <limits>
 #include <cmath>
 #include <random>
 
@@ -157,8 +158,10 @@ class LevelProblem {
   HistogramRange range_;
 };
 
+constexpr double kMinOverlap = 0.25;
+
 void require_overlap(double valid_fraction) {
-  if (valid_fraction < 0.25)
+  if (valid_fraction < kMinOverlap)
     throw Error("the images do not overlap after initialisation: " + std::to_string(static_cast<int>(100 * valid_fraction)) +
                     "% of the fixed samples map inside the moving image",
                 "check that both images are in world mm with correct orientations (`morphflow info`), or try init: "
@@ -174,7 +177,9 @@ int descend(LevelProblem& problem, std::vector<double>& p, const std::vector<dou
     for (std::size_t k = 0; k < p.size(); ++k) pk[k] = xs[k] * unit[k];
     double valid = 1;
     const double c = problem.evaluate(pk, &g, valid);
-    require_overlap(valid);
+    // A trial step of the line search that leaves the overlap is refused, not fatal: the search halves it.
+    // (The level's start was checked by require_overlap.)
+    if (valid < kMinOverlap) return std::numeric_limits<double>::infinity();
     for (std::size_t k = 0; k < p.size(); ++k) g[k] *= unit[k];
     return c;
   };

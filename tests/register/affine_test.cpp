@@ -106,3 +106,20 @@ TEST_CASE("register.affine refuses a moving image without contrast, an empty mas
   CHECK_THROWS_WITH(registration::affine_run({fixed, far, nullptr}, p, null_context()),
                     Catch::StartsWith("the images do not overlap after initialisation: 0% of the fixed samples"));
 }
+
+TEST_CASE("register.affine backs off a trial step that leaves the overlap instead of failing") {
+  // A first step of 200 mm on a 120 mm phantom: the line search's first trial maps the fixed samples
+  // outside the moving image. That trial must be refused (and halved), not end the registration.
+  const auto fixed = phantom(48, 2.5);
+  registration::AffineModel model;
+  model.kind = registration::AffineKind::Rigid;
+  model.centre = fixed->grid.to_world({23.5, 23.5, 23.5});
+  const std::vector<double> truth{3, -2, 1.5, 0.03, 0.0, -0.02};
+  const auto moving = moved(*fixed, model, truth);
+  registration::AffineParams p;
+  p.transform = "rigid";
+  p.metric = "sad";
+  p.step_mm = 200;
+  const auto out = registration::affine_run({fixed, moving, nullptr}, p, null_context());
+  CHECK(max_error_mm(*fixed, *out.transform, *Transform::affine(registration::homogeneous(model.matrix(truth)))) < 0.1 * 2.5);
+}
