@@ -6,11 +6,11 @@
 
 #include "framework/error.h"
 #include "nodes/mesh/align.h"
-#include "tests/mesh/shapes.h"
+#include "tests/mesh/surface_fixtures.h"
 
 using namespace mf;
 using namespace mf::nodes::mesh;
-using mf::test::Point;
+using Point = mf::test::P3;
 
 namespace {
 

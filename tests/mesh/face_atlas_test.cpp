@@ -9,8 +9,8 @@
 #include "framework/graph.h"
 #include "framework/registry.h"
 #include "framework/run.h"
-#include "nodes/register_all.h"
 #include "nodes/types/mesh.h"
+#include "tests/graph_support.h"
 #include "tests/io/io_test_util.h"
 
 using namespace mf;
@@ -18,14 +18,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-const Registry& registry() {
-  static Registry* r = [] {
-    auto* reg = new Registry;  // lives for the whole run (its readers refer to it)
-    register_builtin(*reg);
-    return reg;
-  }();
-  return *r;
-}
 
 std::vector<std::vector<std::string>> read_csv(const fs::path& path) {
   std::ifstream in(path);
@@ -62,7 +54,7 @@ TEST_CASE("the face atlas graph places, refines and repairs the face model on co
   o.outputs = {{"atlas_mesh", (dir / "atlas.vtu").string()}, {"skin", (dir / "skin.vtp").string()},
                {"surface_errors", (dir / "errors.csv").string()}, {"jr_table", (dir / "jr.csv").string()}};
   Cache cache(dir / "cache");
-  const auto report = run_pipeline(registry(), load_pipeline(registry(), fs::path(MF_SOURCE_DIR) / "graphs/atlas/face_atlas.yaml", o), cache, {});
+  const auto report = run_pipeline(test::builtin_registry(), load_pipeline(test::builtin_registry(), fs::path(MF_SOURCE_DIR) / "graphs/atlas/face_atlas.yaml", o), cache, {});
   REQUIRE(report.ok());
 
   // Refinement: the skin nodes end much closer to the skin than the alignment left them (thesis Table 5.1:
@@ -85,7 +77,7 @@ TEST_CASE("the face atlas graph places, refines and repairs the face model on co
   CHECK(errors[1][0] == "skin");
 
   // The atlas mesh: millimetres on colin27, with skin and bone node sets.
-  const auto mesh = std::dynamic_pointer_cast<const Mesh>(registry().reader_for("mesh", dir / "atlas.vtu")->read(dir / "atlas.vtu", {}));
+  const auto mesh = std::dynamic_pointer_cast<const Mesh>(test::builtin_registry().reader_for("mesh", dir / "atlas.vtu")->read(dir / "atlas.vtu", {}));
   REQUIRE(mesh);
   CHECK(mesh->node_sets.count("skin") == 1);
   CHECK(mesh->node_sets.count("bone") == 1);

@@ -9,33 +9,13 @@
 #include "framework/registry.h"
 #include "framework/run.h"
 #include "nodes/image/phantom.h"
-#include "nodes/register_all.h"
+#include "tests/graph_support.h"
 #include "tests/io/io_test_util.h"
-#include "tests/mesh/shapes.h"
+#include "nodes/mesh/boundary.h"
+#include "tests/mesh/surface_fixtures.h"
 
 using namespace mf;
 namespace fs = std::filesystem;
-
-namespace {
-
-const Registry& registry() {
-  static Registry* r = [] {
-    auto* reg = new Registry;  // lives for the whole run (its readers refer to it)
-    register_builtin(*reg);
-    return reg;
-  }();
-  return *r;
-}
-
-void write_value(const Value& value, const fs::path& path) { registry().writer_for(std::string(value.type_name()), path)->write(value, path); }
-
-std::string status_of(const RunReport& r, const std::string& id) {
-  for (const auto& n : r.nodes)
-    if (n.id == id) return status_name(n.status);
-  return "absent";
-}
-
-}  // namespace
 
 TEST_CASE("face_mr_mono morphs an atlas mesh onto a phantom patient, and a moved atlas node reruns only the mesh nodes", "[mesh][graphs]") {
   test::TempDir dir;
@@ -43,12 +23,12 @@ TEST_CASE("face_mr_mono morphs an atlas mesh onto a phantom patient, and a moved
   p.dims = {40, 40, 40};
   p.spacing_mm = 3;
   p.deform_mm = 5;
-  write_value(*nodes::image::phantom_run({}, p, null_context()).image, dir / "atlas.mfv");
+  test::write_value(*nodes::image::phantom_run({}, p, null_context()).image, dir / "atlas.mfv");
   p.deform_mm = 0;
-  write_value(*nodes::image::phantom_run({}, p, null_context()).image, dir / "patient.mfv");
-  Mesh mesh = test::hex_block(6, 8);  // a 48 mm block inside the 117 mm phantom
-  mesh.node_sets["skin"] = mesh.node_sets["boundary"];
-  write_value(mesh, dir / "atlas_mesh.vtu");
+  test::write_value(*nodes::image::phantom_run({}, p, null_context()).image, dir / "patient.mfv");
+  Mesh mesh = *test::hex_block({6, 6, 6}, 8, {-24, -24, -24});  // a 48 mm block inside the 117 mm phantom
+  mesh.node_sets["skin"] = nodes::mesh::boundary_nodes(mesh);
+  test::write_value(mesh, dir / "atlas_mesh.vtu");
 
   Overrides o;
   o.inputs = {{"atlas_image", (dir / "atlas.mfv").string()}, {"patient_image", (dir / "patient.mfv").string()},
@@ -62,7 +42,7 @@ TEST_CASE("face_mr_mono morphs an atlas mesh onto a phantom patient, and a moved
            {"patient_skin.threshold", "10"}};
   const fs::path graph = fs::path(MF_SOURCE_DIR) / "graphs/face_mr_mono.yaml";
   Cache cache(dir / "cache");
-  const auto first = run_pipeline(registry(), load_pipeline(registry(), graph, o), cache, {});
+  const auto first = run_pipeline(test::builtin_registry(), load_pipeline(test::builtin_registry(), graph, o), cache, {});
   REQUIRE(first.ok());
   for (const auto& n : first.nodes) CHECK(status_name(n.status) == std::string("ran"));
   CHECK(fs::exists(dir / "out/patient_mesh.vtu"));
@@ -72,8 +52,8 @@ TEST_CASE("face_mr_mono morphs an atlas mesh onto a phantom patient, and a moved
   // The atlas mesh changes (two interior nodes move): registration and the patient's skin are reused.
   mesh.points[100][0] += 0.3;
   mesh.points[200][2] -= 0.3;
-  write_value(mesh, dir / "atlas_mesh.vtu");
-  const auto second = run_pipeline(registry(), load_pipeline(registry(), graph, o), cache, {});
+  test::write_value(mesh, dir / "atlas_mesh.vtu");
+  const auto second = run_pipeline(test::builtin_registry(), load_pipeline(test::builtin_registry(), graph, o), cache, {});
   REQUIRE(second.ok());
   std::size_t cached = 0;
   for (const auto& n : second.nodes) {
@@ -83,5 +63,5 @@ TEST_CASE("face_mr_mono morphs an atlas mesh onto a phantom patient, and a moved
     cached += !mesh_node;
   }
   CHECK(cached >= 10);  // the registration subgraph's nodes and the skin isosurface
-  CHECK(status_of(second, "register/ffd3") == "cached");
+  CHECK(test::status_of(second, "register/ffd3") == "cached");
 }

@@ -6,11 +6,12 @@
 #include "framework/error.h"
 #include "nodes/mesh/jacobian.h"
 #include "nodes/mesh/refine_to_surface.h"
-#include "tests/mesh/shapes.h"
+#include "nodes/mesh/boundary.h"
+#include "tests/mesh/surface_fixtures.h"
 
 using namespace mf;
 using namespace mf::nodes::mesh;
-using mf::test::Point;
+using Point = mf::test::P3;
 
 namespace {
 
@@ -29,8 +30,8 @@ RefineIn input(const Mesh& mesh, const Surface& surface) {
 }  // namespace
 
 TEST_CASE("refinement brings a block's boundary onto a moved surface and keeps every element valid", "[mesh][refine]") {
-  Mesh block = test::hex_block(8, 2.5);  // 20 mm, 729 nodes, 488 on the boundary
-  block.node_sets["skin"] = block.node_sets["boundary"];
+  Mesh block = *test::hex_block({8, 8, 8}, 2.5, {-10, -10, -10});  // 20 mm, 729 nodes, 488 on the boundary
+  block.node_sets["skin"] = boundary_nodes(block);
   const Surface surface = target();
   RefineParams p;
   p.spacing_mm = 20;
@@ -51,9 +52,9 @@ TEST_CASE("refinement brings a block's boundary onto a moved surface and keeps e
 }
 
 TEST_CASE("refinement fits two sets to two surfaces at once", "[mesh][refine]") {
-  Mesh block = test::hex_block(6, 2);
+  Mesh block = *test::hex_block({6, 6, 6}, 2, {-6, -6, -6});
   // "top" = the boundary nodes at z = +6, "bottom" at z = -6; each pulled to its own plane patch.
-  for (auto n : block.node_sets["boundary"]) {
+  for (auto n : boundary_nodes(block)) {
     if (block.points[n][2] > 5.9) block.node_sets["top"].push_back(n);
     if (block.points[n][2] < -5.9) block.node_sets["bottom"].push_back(n);
   }
@@ -72,7 +73,8 @@ TEST_CASE("refinement fits two sets to two surfaces at once", "[mesh][refine]") 
 }
 
 TEST_CASE("refinement says which set is missing and when no node is near its surface", "[mesh][refine]") {
-  Mesh block = test::hex_block(2, 5);
+  Mesh block = *test::hex_block({2, 2, 2}, 5, {-5, -5, -5});
+  block.node_sets["boundary"] = boundary_nodes(block);
   const Surface surface = target();
   RefineParams p;
   CHECK_THROWS_WITH(refine_to_surface_run(input(block, surface), p, null_context()),

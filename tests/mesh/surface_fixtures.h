@@ -1,6 +1,8 @@
-// Generated surfaces, meshes and images for the surface node tests: icosphere, cube, hex block, distance ball.
+// Generated surfaces, meshes and images for the mesh tests: icosphere, cube, subdivided mapped box, hex block,
+// distance ball.
 #pragma once
 #include <cmath>
+#include <functional>
 #include <map>
 #include <memory>
 
@@ -95,6 +97,32 @@ inline std::shared_ptr<Image> distance_ball(const Grid& grid, const P3& c, doubl
         image->data[grid.index(i, j, k)] =
             static_cast<float>(r - dist(grid.to_world({double(i), double(j), double(k)}), c));
   return image;
+}
+
+/// The surface of the box [-half, half]^3, each face split into n x n squares of two triangles, every vertex
+/// then moved by `map`.
+inline Surface box_surface(double half, int n, const std::function<P3(const P3&)>& map) {
+  Surface s;
+  for (int axis = 0; axis < 3; ++axis)
+    for (int side = -1; side <= 1; side += 2) {
+      const int u = (axis + 1) % 3, v = (axis + 2) % 3;
+      const auto first = static_cast<std::int64_t>(s.points.size());
+      for (int j = 0; j <= n; ++j)
+        for (int i = 0; i <= n; ++i) {
+          P3 x;
+          x[axis] = side * half;
+          x[u] = -half + 2 * half * i / n;
+          x[v] = -half + 2 * half * j / n;
+          s.points.push_back(map(x));
+        }
+      auto id = [&](int i, int j) { return first + i + (n + 1) * j; };
+      for (int j = 0; j < n; ++j)
+        for (int i = 0; i < n; ++i) {
+          s.triangles.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1)});
+          s.triangles.push_back({id(i, j), id(i + 1, j + 1), id(i, j + 1)});
+        }
+    }
+  return s;
 }
 
 }  // namespace mf::test

@@ -11,7 +11,8 @@
 #include "framework/graph.h"
 #include "framework/registry.h"
 #include "framework/run.h"
-#include "nodes/register_all.h"
+#include "tests/graph_support.h"
+#include "tests/io/io_test_util.h"
 #include "surface_fixtures.h"
 
 using namespace mf;
@@ -19,33 +20,6 @@ using namespace mf::test;
 namespace fs = std::filesystem;
 
 namespace {
-
-struct TempDir {
-  fs::path root;
-  TempDir() {
-    std::string pattern = (fs::temp_directory_path() / "morphflow-surface-XXXXXX").string();
-    REQUIRE(::mkdtemp(pattern.data()));
-    root = pattern;
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(root, ec);
-  }
-  fs::path operator/(const std::string& rel) const { return root / rel; }
-};
-
-const Registry& registry() {
-  static Registry* r = [] {
-    auto* reg = new Registry;  // lives for the whole run (its native readers refer to it)
-    register_builtin(*reg);
-    return reg;
-  }();
-  return *r;
-}
-
-void write_value(const Value& value, const fs::path& path) {
-  registry().writer_for(std::string(value.type_name()), path)->write(value, path);
-}
 
 constexpr const char* kGraph = R"(morphflow: 1
 doc: skin nodes of a block labelled from a ball's isosurface, then measured against it
@@ -71,26 +45,26 @@ outputs:
 }  // namespace
 
 TEST_CASE("a graph labels skin nodes from an isosurface, measures them and writes every surface format", "[mesh][graph]") {
-  TempDir dir;
+  test::TempDir dir;
   // a 12 mm cube of hexahedra and a ball mask of radius 9: only the cube's 8 corner regions stick out
   Grid g;
   g.dims = {30, 30, 30};
   g.origin = {-14.5, -14.5, -14.5};
   auto ball = distance_ball(g, {0, 0, 0}, 9.0);
   for (auto& v : ball->data) v = v > 0 ? 1.0f : 0.0f;
-  write_value(*ball, dir / "ball.mfv");
-  write_value(*hex_block({6, 6, 6}, 2.0, {-6, -6, -6}), dir / "block.mfv");
+  test::write_value(*ball, dir / "ball.mfv");
+  test::write_value(*hex_block({6, 6, 6}, 2.0, {-6, -6, -6}), dir / "block.mfv");
   {
     std::ofstream(dir / "surface.yaml") << kGraph;
   }
   Overrides o;
   o.inputs = {{"image", (dir / "ball.mfv").string()}, {"mesh", (dir / "block.mfv").string()}};
   Cache cache(dir / "cache");
-  const auto report = run_pipeline(registry(), load_pipeline(registry(), dir / "surface.yaml", o), cache, {});
+  const auto report = run_pipeline(test::builtin_registry(), load_pipeline(test::builtin_registry(), dir / "surface.yaml", o), cache, {});
   REQUIRE(report.ok());
   for (const char* file : {"mesh.vtu", "mesh.inp", "skin.vtp", "skin.stl", "synthetic.nii.gz"})
     CHECK(fs::exists(dir / ("out/" + std::string(file))));
-  const auto mesh = std::dynamic_pointer_cast<const Mesh>(registry().reader_for("mesh", dir / "out/mesh.vtu")->read(dir / "out/mesh.vtu", {}));
+  const auto mesh = std::dynamic_pointer_cast<const Mesh>(test::builtin_registry().reader_for("mesh", dir / "out/mesh.vtu")->read(dir / "out/mesh.vtu", {}));
   REQUIRE(mesh);
   REQUIRE(mesh->node_sets.count("skin"));
   const auto& skin = mesh->node_sets.at("skin");
@@ -99,7 +73,7 @@ TEST_CASE("a graph labels skin nodes from an isosurface, measures them and write
   bool has_array = false;
   for (const auto& a : mesh->point_data) has_array |= a.name == "skin_distance";
   CHECK(has_array);
-  const auto inp = std::dynamic_pointer_cast<const Mesh>(registry().reader_for("mesh", dir / "out/mesh.inp")->read(dir / "out/mesh.inp", {}));
+  const auto inp = std::dynamic_pointer_cast<const Mesh>(test::builtin_registry().reader_for("mesh", dir / "out/mesh.inp")->read(dir / "out/mesh.inp", {}));
   CHECK(inp->node_sets.at("skin") == skin);
   double count = -1;
   for (const auto& n : report.nodes)

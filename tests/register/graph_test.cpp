@@ -11,52 +11,26 @@
 #include "framework/registry.h"
 #include "framework/run.h"
 #include "nodes/image/phantom.h"
-#include "nodes/register_all.h"
+#include "tests/graph_support.h"
+#include "tests/io/io_test_util.h"
 
 using namespace mf;
 namespace fs = std::filesystem;
 
 namespace {
 
-struct TempDir {
-  fs::path root;
-  TempDir() {
-    std::string pattern = (fs::temp_directory_path() / "morphflow-register-XXXXXX").string();
-    REQUIRE(::mkdtemp(pattern.data()));
-    root = pattern;
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(root, ec);
-  }
-  fs::path operator/(const std::string& rel) const { return root / rel; }
-};
-
-const Registry& test_registry() {
-  static Registry* r = [] {
-    auto* reg = new Registry;  // lives for the whole test run (its native readers refer to it)
-    register_builtin(*reg);
-    return reg;
-  }();
-  return *r;
-}
-
-void write_value(const Value& value, const fs::path& path) {
-  test_registry().writer_for(std::string(value.type_name()), path)->write(value, path);
-}
-
 // A known-field pair as .mfv files: fixed is the phantom deformed by a smooth field, moving the original.
-void write_phantom_pair(const TempDir& dir) {
+void write_phantom_pair(const test::TempDir& dir) {
   nodes::image::PhantomParams p;
   p.dims = {40, 40, 40};
   p.spacing_mm = 3;
   p.deform_mm = 5;
-  write_value(*nodes::image::phantom_run({}, p, null_context()).image, dir / "fixed.mfv");
+  test::write_value(*nodes::image::phantom_run({}, p, null_context()).image, dir / "fixed.mfv");
   p.deform_mm = 0;
-  write_value(*nodes::image::phantom_run({}, p, null_context()).image, dir / "moving.mfv");
+  test::write_value(*nodes::image::phantom_run({}, p, null_context()).image, dir / "moving.mfv");
 }
 
-Overrides overrides(const TempDir& dir, double ffd3_lambda) {
+Overrides overrides(const test::TempDir& dir, double ffd3_lambda) {
   Overrides o;
   o.inputs = {{"fixed", (dir / "fixed.mfv").string()}, {"moving", (dir / "moving.mfv").string()}};
   o.outputs = {{"field", (dir / "out/field.mfv").string()}, {"warped", (dir / "out/warped.mfv").string()},
@@ -67,20 +41,14 @@ Overrides overrides(const TempDir& dir, double ffd3_lambda) {
   return o;
 }
 
-std::string status_of(const RunReport& r, const std::string& id) {
-  for (const auto& n : r.nodes)
-    if (n.id == id) return status_name(n.status);
-  return "absent";
-}
-
 }  // namespace
 
 TEST_CASE("register_mono runs on a phantom pair, and a new lambda for the third level reruns only that level and what follows") {
-  TempDir dir;
+  test::TempDir dir;
   write_phantom_pair(dir);
   Cache cache(dir / "cache");
   const fs::path graph = fs::path(MF_SOURCE_DIR) / "graphs/register_mono.yaml";
-  const auto first = run_pipeline(test_registry(), load_pipeline(test_registry(), graph, overrides(dir, 200)), cache, {});
+  const auto first = run_pipeline(test::builtin_registry(), load_pipeline(test::builtin_registry(), graph, overrides(dir, 200)), cache, {});
   REQUIRE(first.ok());
   CHECK(fs::exists(dir / "out/field.mfv"));
   for (const auto& n : first.nodes)
@@ -88,14 +56,14 @@ TEST_CASE("register_mono runs on a phantom pair, and a new lambda for the third 
       if (n.id == "folds" && num.name == "stats.folded_voxels") CHECK(num.value == 0);
   for (const auto& n : first.nodes) CHECK(status_name(n.status) == std::string("ran"));
 
-  const auto changed = load_pipeline(test_registry(), graph, overrides(dir, 50));
+  const auto changed = load_pipeline(test::builtin_registry(), graph, overrides(dir, 50));
   std::map<std::string, std::string> planned;
-  for (const auto& line : plan_pipeline(test_registry(), changed, cache)) planned[line.id] = line.status;
+  for (const auto& line : plan_pipeline(test::builtin_registry(), changed, cache)) planned[line.id] = line.status;
   for (const char* id : {"match", "affine", "ffd1", "ffd2"}) CHECK(planned[id] == "cached");
   CHECK(planned["ffd3"] == "run");
 
-  const auto second = run_pipeline(test_registry(), changed, cache, {});
+  const auto second = run_pipeline(test::builtin_registry(), changed, cache, {});
   REQUIRE(second.ok());
-  for (const char* id : {"match", "affine", "ffd1", "ffd2"}) CHECK(status_of(second, id) == "cached");
-  for (const char* id : {"ffd3", "field", "warp", "folds"}) CHECK(status_of(second, id) == "ran");
+  for (const char* id : {"match", "affine", "ffd1", "ffd2"}) CHECK(test::status_of(second, id) == "cached");
+  for (const char* id : {"ffd3", "field", "warp", "folds"}) CHECK(test::status_of(second, id) == "ran");
 }
