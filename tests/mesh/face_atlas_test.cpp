@@ -83,3 +83,30 @@ TEST_CASE("the face atlas graph places, refines and repairs the face model on co
   CHECK(mesh->node_sets.count("bone") == 1);
   CHECK(mesh->points.size() == 8720);
 }
+
+TEST_CASE("the CT face atlas graph fits skin and bone nodes to cranium_ct's thresholded surfaces", "[mesh][atlas][real]") {
+  const fs::path data = fs::path(MF_SHARED_DATA);
+  if (!fs::exists(data / "mesh/face.node") || !fs::exists(data / "ct/cranium_ct.nii.gz")) {
+    WARN("skipped: " << data << " has no mesh/face.node or ct/cranium_ct.nii.gz");
+    return;
+  }
+  test::TempDir dir;
+  Overrides o;
+  o.inputs = {{"atlas_image", (data / "ct/cranium_ct.nii.gz").string()}, {"raw_mesh", (data / "mesh/face.node").string()}};
+  o.outputs = {{"atlas_mesh", (dir / "atlas.vtu").string()}, {"skin", (dir / "skin.vtp").string()}, {"bone", (dir / "bone.vtp").string()},
+               {"surface_errors", (dir / "errors.csv").string()}, {"jr_table", (dir / "jr.csv").string()}};
+  Cache cache(dir / "cache");
+  const auto report = run_pipeline(test::builtin_registry(),
+                                   load_pipeline(test::builtin_registry(), fs::path(MF_SOURCE_DIR) / "graphs/atlas/face_atlas_ct.yaml", o), cache, {});
+  REQUIRE(report.ok());
+  for (const char* set : {"skin", "bone"}) {
+    const double before = scalar(report, "refine", std::string("stats.") + set + "_mean_before");
+    const double after = scalar(report, "refine", std::string("stats.") + set + "_mean_after");
+    INFO(set << ": " << before << " -> " << after << " mm");
+    CHECK(after < 0.5 * before);
+    CHECK(after < 0.7);
+  }
+  CHECK(scalar(report, "bone", "stats.nodes") > 500);
+  CHECK(scalar(report, "quality", "stats.invalid") == 0);
+  CHECK(read_csv(dir / "errors.csv").size() == 3);
+}
