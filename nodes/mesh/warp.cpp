@@ -26,7 +26,8 @@ double diagonal(const Point& lo, const Point& hi) {
 }
 
 // The help of the "nodes outside" error; it says so when the mesh looks like it is in metres.
-std::string outside_help(const std::vector<Point>& points, const Grid& grid) {
+// Empty unless the mesh's bounding box is over 100x smaller than the domain's: then what that suggests.
+std::string units_problem(const std::vector<Point>& points, const Grid& grid) {
   Point lo{}, hi{};
   lo.fill(std::numeric_limits<double>::infinity());
   hi.fill(-std::numeric_limits<double>::infinity());
@@ -36,14 +37,19 @@ std::string outside_help(const std::vector<Point>& points, const Grid& grid) {
   double grid_size = 0;
   for (int a = 0; a < 3; ++a) grid_size += std::pow(grid.spacing[a] * static_cast<double>(grid.dims[a]), 2);
   grid_size = std::sqrt(grid_size);
-  if (mesh_size > 0 && mesh_size * 100 < grid_size) {
-    std::ostringstream s;
-    s.precision(3);
-    s << "the mesh's bounding box (diagonal " << mesh_size << ") is " << grid_size / mesh_size
-      << "x smaller than the domain (diagonal " << grid_size
-      << " mm): a mesh in metres? read it with options: {scale: 1000}";
-    return s.str();
-  }
+  if (!(mesh_size > 0 && mesh_size * 100 < grid_size)) return {};
+  std::ostringstream s;
+  s.precision(3);
+  s << "the mesh's bounding box (diagonal " << mesh_size << ") is " << grid_size / mesh_size
+    << "x smaller than the domain (diagonal " << grid_size << " mm)";
+  return s.str();
+}
+
+const char* const kUnitsHelp = "a mesh in metres? read it with options: {units: m} (or {scale: 1000})";
+
+std::string outside_help(const std::vector<Point>& points, const Grid& grid) {
+  const std::string units = units_problem(points, grid);
+  if (!units.empty()) return units + ": " + kUnitsHelp;
   return "align the mesh to the atlas (fixed) image first, or set outside: keep to move these nodes with "
          "the exact transform anyway";
 }
@@ -133,7 +139,17 @@ WarpOut warp_run(const WarpIn& in, const WarpParams& p, const Context& ctx) {
                 "use sampling: exact (the default), or a transform from a registration node (register.affine, "
                 "register.ffd_level, register.elastix record their fixed grid)");
   std::vector<std::size_t> outside;
-  if (domain) outside = nodes_outside(points, *domain);
+  if (domain) {
+    // Checked in every mode: a mesh in other units, or one wholly off the image, is never what was meant.
+    const std::string units = units_problem(points, *domain);
+    if (!units.empty()) throw Error("the mesh does not fit the transform's domain (" + domain->describe() + "): " + units, kUnitsHelp);
+    outside = nodes_outside(points, *domain);
+    if (!points.empty() && outside.size() == points.size())
+      throw Error("all " + std::to_string(points.size()) + " mesh nodes are outside the transform's domain (" +
+                      domain->describe() + "); node 0 is at " + mm(points[0]),
+                  "the mesh and the atlas (fixed) image are not in one frame: align the mesh to the image first "
+                  "(mesh.align), or check that the right atlas image was registered");
+  }
   else ctx.log("mesh.warp: the transform has no domain grid, so no node is checked against a field of view");
   if (!outside.empty() && p.outside == "error") {
     const auto first = outside.front();

@@ -174,12 +174,22 @@ TEST_CASE("mesh.warp says when a mesh outside the domain looks like it is in met
   CHECK(text.find("1 of 8 mesh nodes are outside") == 0);
   CHECK(text.find("help: align the mesh") != std::string::npos);  // a mesh tens of mm across is not in metres
 
+  // A mesh 0.1 across is refused in every mode, inside the domain or not: a mesh in metres.
   auto tiny = random_mesh(8, {0.05, 0.05, 0.05}, 9);
-  for (auto& x : tiny.points) x[0] += 25;  // all outside, 0.1 across: a mesh in metres
-  const auto all = error_of({std::make_shared<Mesh>(tiny), smooth_bspline(8)}, {"exact", "error"});
-  CHECK(all.find("all 8 of 8 mesh nodes are outside") == 0);
-  CHECK(all.find("x smaller than the domain") != std::string::npos);
-  CHECK(all.find("read it with options: {scale: 1000}") != std::string::npos);
+  for (const char* outside : {"error", "keep"}) {
+    const auto inside = error_of({std::make_shared<Mesh>(tiny), smooth_bspline(8)}, {"exact", outside});
+    CHECK(inside.find("the mesh does not fit the transform's domain") == 0);
+    CHECK(inside.find("x smaller than the domain") != std::string::npos);
+    CHECK(inside.find("help: a mesh in metres? read it with options: {units: m}") != std::string::npos);
+  }
+}
+
+TEST_CASE("mesh.warp refuses a mesh wholly outside the domain even when asked to keep outside nodes", "[mesh][warp]") {
+  auto m = random_mesh(8, {5, 5, 5}, 7);
+  for (auto& x : m.points) x[0] += 200;
+  const auto text = error_of({std::make_shared<Mesh>(m), smooth_bspline(8)}, {"exact", "keep"});
+  CHECK(text.find("all 8 mesh nodes are outside the transform's domain") == 0);
+  CHECK(text.find("help: the mesh and the atlas (fixed) image are not in one frame") != std::string::npos);
 }
 
 TEST_CASE("nodes_outside uses the grid's extent, half a voxel beyond the outer voxel centres", "[mesh][warp]") {
