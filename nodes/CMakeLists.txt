@@ -39,7 +39,7 @@ mf_domain(mesh    DEPS types)
 mf_domain(eval    DEPS types image)
 mf_domain(io      DEPS types mesh PRIVATE ${VTK_LIBRARIES} ZLIB::ZLIB)
 mf_domain(denoise DEPS types image filter)
-mf_domain(demo    DEPS types image)
+mf_domain(demo    DEPS types)
 mf_domain(transform DEPS types)
 mf_domain(register  DEPS types image io)
 
@@ -50,10 +50,10 @@ foreach(domain IN LISTS MF_DOMAINS)
   target_link_libraries(mf_nodes PRIVATE mf_${domain})
 endforeach()
 
-# The demo graph is compiled in, so `morphflow demo` works from any folder.
-set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/graphs/demo.yaml)
+# The demo graph and the routine it runs are compiled in, so `morphflow demo` works from any folder.
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
+             ${PROJECT_SOURCE_DIR}/graphs/demo.yaml ${PROJECT_SOURCE_DIR}/graphs/synthetic_level1.yaml)
 file(READ ${PROJECT_SOURCE_DIR}/graphs/demo.yaml DEMO_YAML)
-string(REGEX MATCH "fixed:[^\n]*default: inputs/fixed([.a-z]+)" _ ${DEMO_YAML})
-set(DEMO_EXT ${CMAKE_MATCH_1})
+file(READ ${PROJECT_SOURCE_DIR}/graphs/synthetic_level1.yaml LEVEL1_YAML)
 configure_file(demo/demo_graph.h.in ${CMAKE_CURRENT_BINARY_DIR}/generated/nodes/demo/demo_graph.h @ONLY)
 target_include_directories(mf_demo PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)

@@ -77,7 +77,7 @@ int print_error(const mf::Error& e) {
 
 fs::path cache_dir_of(const Common& c) { return c.cache_dir.empty() ? mf::default_cache_dir() : fs::path(c.cache_dir); }
 
-int run_graph(const mf::Registry& reg, const fs::path& graph, const Common& c) {
+int run_graph(const mf::Registry& reg, const fs::path& graph, const Common& c, mf::RunReport* out = nullptr) {
   mf::Pipeline pipe = mf::load_pipeline(reg, graph, overrides_of(c));
   mf::Cache cache(cache_dir_of(c));
   std::signal(SIGINT, on_sigint);
@@ -101,6 +101,7 @@ int run_graph(const mf::Registry& reg, const fs::path& graph, const Common& c) {
     if (!c.quiet) std::cout << "comparison: " << prefix.string() << ".csv, " << prefix.string() << ".md\n" << mf::comparison_markdown(report);
   }
   for (const auto& w : report.warnings) std::cerr << "warning: " << w << "\n";
+  if (out) *out = report;
   for (const auto& n : report.nodes)
     if (n.status == mf::NodeStatus::Failed) {
       std::cerr << "error: node '" << n.id << "' (" << n.type << ") failed: " << n.error << "\n";
@@ -172,7 +173,7 @@ int main(int argc, char** argv) {
   auto* cache_clear = cache_cmd->add_subcommand("clear", "remove everything");
 
   std::string demo_dir = "morphflow-demo";
-  auto* demo = app.add_subcommand("demo", "generate a phantom and run graphs/demo.yaml on it");
+  auto* demo = app.add_subcommand("demo", "generate an atlas mesh and a patient, and run the level-1 routine (graphs/demo.yaml)");
   demo->add_option("dir", demo_dir, "folder for inputs, outputs and report.json");
   demo->add_option("--threads", c.threads, "thread budget (default: all cores)");
 
@@ -199,9 +200,11 @@ int main(int argc, char** argv) {
     load_registry(reg, c);
     if (*run) return run_graph(reg, graph, c);
     if (*demo) {
-      fs::path g = mf::prepare_demo(reg, demo_dir);
+      fs::path g = mf::prepare_demo(demo_dir);
       c.report = (fs::path(demo_dir) / "report.json").string();
-      int rc = run_graph(reg, g, c);
+      mf::RunReport report;
+      int rc = run_graph(reg, g, c, &report);
+      if (rc == 0) std::cout << mf::demo_summary(reg, mf::Cache(cache_dir_of(c)), report, demo_dir);
       std::cout << "demo: inputs, outputs and report.json are in " << fs::absolute(demo_dir).string() << "\n";
       return rc;
     }
