@@ -82,21 +82,22 @@ class OGrid {
     return f;
   }
 
-  // The O-grid of the ball: inner node = kInnerHalf x the cube halfway rounded towards the ball (so its
-  // corners do not crowd the sphere); shell layer l lies l/m of the way from its inner-cube point to its
-  // point on the sphere. Then the lobes scale each point's radius by f(direction): y -> f(y/|y|) y has
-  // Jacobian determinant f^3 > 0 (grad f is tangential), so they cannot invert an element the ball's
-  // grid does not. The superellipsoid's radius does the same. The semi-axes scale last.
+  // The O-grid: inner node = kInnerHalf x the cube halfway rounded towards the ball (so its corners do
+  // not crowd the surface); shell layer l lies l/m of the way on the straight line from its inner-cube
+  // point to its surface point, the ball's point s scaled along itself by the superellipsoid and the lobes.
+  // The inner cube is left unscaled: every shell line runs outward in the inner cube's angular order, so
+  // neighbouring lines do not cross and the shell's elements stay valid however sharp the lobes.
   Point position(int i, int j, int k, int l) const {
     const Point c{2.0 * i / n_ - 1, 2.0 * j / n_ - 1, 2.0 * k / n_ - 1};
     const Point s = cube_to_ball(c);
     Point x;
     for (int a = 0; a < 3; ++a) x[a] = kInnerHalf * 0.5 * (c[a] + s[a]);
-    const double t = static_cast<double>(l) / m_;
-    for (int a = 0; a < 3; ++a) x[a] = (1 - t) * x[a] + t * s[a];
-    const double r = std::hypot(x[0], x[1], x[2]);
-    const double f = r > 0 ? radius_factor({x[0] / r, x[1] / r, x[2] / r}) : 1.0;
-    return bend({p_.radii_mm[0] * f * x[0], p_.radii_mm[1] * f * x[1], p_.radii_mm[2] * f * x[2]});
+    if (l > 0) {
+      const double r = std::hypot(s[0], s[1], s[2]), f = radius_factor({s[0] / r, s[1] / r, s[2] / r});
+      const double t = static_cast<double>(l) / m_;
+      for (int a = 0; a < 3; ++a) x[a] = (1 - t) * x[a] + t * f * s[a];
+    }
+    return bend({p_.radii_mm[0] * x[0], p_.radii_mm[1] * x[1], p_.radii_mm[2] * x[2]});
   }
 
   // The x axis bent onto a circle of radius R in the x-y plane, the bend's centre at (0, R): (x, y) ->

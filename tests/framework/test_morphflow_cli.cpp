@@ -297,6 +297,11 @@ TEST_CASE("the demo runs twice on one folder and the second time everything is c
   INFO(first.err);
   REQUIRE(first.exit_code == 0);
   for (const auto& [id, status] : report_statuses(dir / "demo/report.json")) CHECK(status == "ran");
+  // the level-1 routine's summary: files for ParaView, the node error against the truth, the JR tables
+  CHECK_THAT(first.out, Catch::Contains("  outputs/patient_mesh.vtu\n"));
+  CHECK_THAT(first.out, Catch::Contains("node error against the known truth (4341 nodes): mean "));
+  CHECK_THAT(first.out, Catch::Contains("\n  after repair  "));
+  CHECK(fs::exists(dir / "demo/outputs/patient_mesh.feb"));
   auto second = run_morphflow(dir, {"demo", demo, "--cache", cache_arg(dir)});
   REQUIRE(second.exit_code == 0);
   const auto statuses = report_statuses(dir / "demo/report.json");
