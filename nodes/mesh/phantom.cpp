@@ -3,6 +3,7 @@
 #include <cmath>
 #include <map>
 #include <random>
+#include <sstream>
 #include <tuple>
 
 #include "nodes/mesh/jacobian.h"
@@ -106,10 +107,13 @@ class OGrid {
   Point bend(const Point& x) const {
     if (p_.bend_deg == 0) return x;
     const double radius = 2 * p_.radii_mm[0] / (p_.bend_deg * M_PI / 180), a = x[0] / radius;
-    if (x[1] >= radius)
-      throw Error("bend_deg " + std::to_string(p_.bend_deg) + " bends the mesh around a centre inside it (" +
-                      std::to_string(radius) + " mm from the axis, the mesh reaches " + std::to_string(x[1]) + " mm)",
-                  "lower bend_deg or lobe_height, or raise radii_mm[0] over radii_mm[1]");
+    if (x[1] >= radius) {
+      std::ostringstream s;
+      s.precision(4);
+      s << "bend_deg " << p_.bend_deg << " bends the mesh around a centre inside it (" << radius
+        << " mm from the axis; the mesh reaches " << x[1] << " mm)";
+      throw Error(s.str(), "lower bend_deg or lobe_height, or raise radii_mm[0] over radii_mm[1]");
+    }
     return {(radius - x[1]) * std::sin(a), radius - (radius - x[1]) * std::cos(a), x[2]};
   }
 
@@ -152,14 +156,14 @@ MeshPhantomOut mesh_phantom_run(const MeshPhantomIn&, const MeshPhantomParams& p
 
 NodeType mesh_phantom_node() {
   return NodeSpec<MeshPhantomIn, MeshPhantomOut, MeshPhantomParams>("mesh.phantom", 1)
-      .doc("A hexahedral mesh of an ellipsoid with seeded bulges and dents: an inner cube inside six shell blocks "
-           "that reach the lobed sphere (an O-grid), scaled by the semi-axes. An atlas mesh for the level-1 demo.")
+      .doc("A hexahedral mesh of a superellipsoid with seeded bulges and dents, scaled by its semi-axes and bent: an "
+           "inner cube inside six shell blocks that reach the surface (an O-grid). An atlas mesh for the level-1 demo.")
       .output("mesh", &MeshPhantomOut::mesh, "cells^3 + 6 cells^2 layers hexahedra, world mm, centred on the origin")
       .output("stats", &MeshPhantomOut::stats, "nodes, elements")
       .param("cells", &MeshPhantomParams::cells, "", in_range(1, 200),
              "hexahedra along each edge of the inner cube and of each shell face")
       .param("layers", &MeshPhantomParams::layers, "", in_range(1, 200), "hexahedra through the shell")
-      .param("radii_mm", &MeshPhantomParams::radii_mm, "mm", at_least(0.001), "ellipsoid semi-axes along x, y, z")
+      .param("radii_mm", &MeshPhantomParams::radii_mm, "mm", at_least(0.001), "semi-axes along x, y, z (before the bend)")
       .param("lobes", &MeshPhantomParams::lobes, "", in_range(0, 32), "lobes: even-numbered bulge, odd-numbered dent")
       .param("lobe_height", &MeshPhantomParams::lobe_height, "", in_range(0.0, 1.0),
              "a bulge's relative radius change at its centre (a dent's: -0.6x this)")

@@ -1,4 +1,4 @@
-// mesh.phantom: a seeded hexahedral mesh of a lobed ellipsoid, an atlas FE mesh made from nothing.
+// mesh.phantom: a seeded hexahedral mesh of a bent, lobed superellipsoid, an atlas FE mesh made from nothing.
 #pragma once
 #include <array>
 #include <memory>

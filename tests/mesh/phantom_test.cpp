@@ -79,5 +79,5 @@ TEST_CASE("a bend around a centre inside the mesh is refused", "[mesh][phantom]"
   p.radii_mm = {20, 30, 10};
   p.bend_deg = 150;
   CHECK_THROWS_WITH(mesh_phantom_run({}, p, null_context()),
-                    Catch::StartsWith("bend_deg 150.000000 bends the mesh around a centre inside it"));
+                    "bend_deg 150 bends the mesh around a centre inside it (15.28 mm from the axis; the mesh reaches 15.47 mm)");
 }
