@@ -7,7 +7,7 @@
 #include "nodes/mesh/deform_known.h"
 #include "nodes/mesh/jacobian.h"
 #include "nodes/types/surface_measures.h"
-#include "shapes.h"
+#include "surface_fixtures.h"
 
 using namespace mf;
 using namespace mf::nodes::mesh;
@@ -44,7 +44,7 @@ std::string check(const DeformKnownParams& given) {
 }  // namespace
 
 TEST_CASE("the known map moves every node by the displacement it records, and its Jacobian is det(A) det(I + grad u)", "[mesh][deform_known]") {
-  const Mesh block = hex_block(6, 5.0);  // 30 mm
+  const Mesh block = centred_hex_block(6, 5.0);  // 30 mm
   const auto in = std::make_shared<const Mesh>(block);
   const DeformKnownParams p = strong();
   const auto out = deform_known_run({in}, p, null_context());
@@ -75,7 +75,7 @@ TEST_CASE("the known map moves every node by the displacement it records, and it
 }
 
 TEST_CASE("the bumps' gradient is the derivative of their displacement and never exceeds the Lipschitz bound", "[mesh][deform_known]") {
-  const Mesh block = hex_block(4, 10.0);
+  const Mesh block = centred_hex_block(4, 10.0);
   const KnownMap map = known_map(block.points, strong());
   const double h = 1e-5, bound = map.lipschitz_bound();
   for (double x = -25; x <= 25; x += 5)
@@ -97,7 +97,7 @@ TEST_CASE("the bumps' gradient is the derivative of their displacement and never
 }
 
 TEST_CASE("the known map is invertible: a positive Jacobian everywhere and no element of a fine block inverted", "[mesh][deform_known]") {
-  const Mesh block = hex_block(16, 2.5);  // 40 mm, elements smaller than the bumps
+  const Mesh block = centred_hex_block(16, 2.5);  // 40 mm, elements smaller than the bumps
   const auto out = deform_known_run({std::make_shared<const Mesh>(block)}, strong(), null_context());
   const KnownMap map = known_map(block.points, strong());
   const double det_a = 1.2 * 0.8 * 1.1, l = map.lipschitz_bound();
@@ -112,7 +112,7 @@ TEST_CASE("the known map is invertible: a positive Jacobian everywhere and no el
 }
 
 TEST_CASE("the deformed surface is the closed boundary of the deformed mesh", "[mesh][deform_known]") {
-  const Mesh block = hex_block(5, 4.0);
+  const Mesh block = centred_hex_block(5, 4.0);
   const auto out = deform_known_run({std::make_shared<const Mesh>(block)}, strong(), null_context());
   const auto boundary = boundary_surface(*out.mesh);
   CHECK(out.surface->points == boundary.surface.points);
@@ -122,7 +122,7 @@ TEST_CASE("the deformed surface is the closed boundary of the deformed mesh", "[
 }
 
 TEST_CASE("the same seed gives the same map, another seed another, and radial bumps point through the centre", "[mesh][deform_known]") {
-  const Mesh block = hex_block(4, 10.0);
+  const Mesh block = centred_hex_block(4, 10.0);
   DeformKnownParams p;
   const KnownMap a = known_map(block.points, p), b = known_map(block.points, p);
   REQUIRE(a.bumps.size() == 4);

@@ -4,7 +4,7 @@
 #include <cmath>
 
 #include "nodes/mesh/node_distance.h"
-#include "shapes.h"
+#include "surface_fixtures.h"
 
 using namespace mf;
 using namespace mf::nodes::mesh;
@@ -22,7 +22,7 @@ const DataArray& point_array(const Mesh& m, const std::string& name) {
 }  // namespace
 
 TEST_CASE("node distances of a mesh moved by known offsets are exact, with their statistics", "[mesh][node_distance]") {
-  const Mesh ref = hex_block(3, 2.0);  // 64 nodes
+  const Mesh ref = centred_hex_block(3, 2.0);  // 64 nodes
   Mesh moved = ref;
   // node i moves by (3, 4, 0) x (i % 4) / 4: distances 0, 1.25, 2.5, 3.75 mm, 16 nodes each
   for (std::size_t i = 0; i < moved.points.size(); ++i) {
@@ -47,7 +47,7 @@ TEST_CASE("node distances of a mesh moved by known offsets are exact, with their
 }
 
 TEST_CASE("node distances can be limited to a node set or the boundary; the others are NaN", "[mesh][node_distance]") {
-  const Mesh ref = hex_block(2, 1.0);  // 27 nodes, 26 on the boundary
+  const Mesh ref = centred_hex_block(2, 1.0);  // 27 nodes, 26 on the boundary
   Mesh moved = ref;
   for (auto& x : moved.points) x[2] += 0.5;
   const auto a = std::make_shared<const Mesh>(moved), b = std::make_shared<const Mesh>(ref);
@@ -67,9 +67,9 @@ TEST_CASE("node distances can be limited to a node set or the boundary; the othe
 }
 
 TEST_CASE("a reference with other nodes or other elements is refused, naming what differs", "[mesh][node_distance]") {
-  const Mesh ref = hex_block(2, 1.0);
+  const Mesh ref = centred_hex_block(2, 1.0);
   const auto a = std::make_shared<const Mesh>(ref);
-  const auto smaller = std::make_shared<const Mesh>(hex_block(1, 1.0));
+  const auto smaller = std::make_shared<const Mesh>(centred_hex_block(1, 1.0));
   CHECK_THROWS_WITH(node_distance_run({a, smaller}, {}, null_context()), "the reference has 8 nodes and the mesh 27");
   Mesh shuffled = ref;
   std::swap(shuffled.connectivity[0], shuffled.connectivity[1]);

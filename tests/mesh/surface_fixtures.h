@@ -88,6 +88,18 @@ inline std::shared_ptr<Mesh> hex_block(const std::array<int, 3>& n, double h, co
   return m;
 }
 
+/// n^3 hexahedra of edge h centred on the origin, with node set "boundary" (its surface nodes).
+inline Mesh centred_hex_block(int n, double h) {
+  Mesh m = *hex_block({n, n, n}, h, {-0.5 * n * h, -0.5 * n * h, -0.5 * n * h});
+  auto& boundary = m.node_sets["boundary"];
+  for (int k = 0; k <= n; ++k)
+    for (int j = 0; j <= n; ++j)
+      for (int i = 0; i <= n; ++i)
+        if (i == 0 || j == 0 || k == 0 || i == n || j == n || k == n)
+          boundary.push_back(static_cast<std::int64_t>(i + (n + 1) * (j + (n + 1) * k)));
+  return m;
+}
+
 /// r - |x - c| at the voxel centres of `grid`.
 inline std::shared_ptr<Image> distance_ball(const Grid& grid, const P3& c, double r) {
   auto image = std::make_shared<Image>(grid);
