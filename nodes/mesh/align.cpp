@@ -112,7 +112,7 @@ Affine fit_map(const std::vector<Point>& from, const std::vector<Point>& to, con
   const double tolerance = 1e-9 * std::max(spread[0], 1e-300);
   const bool degenerate = kind == "affine" ? spread[2] <= tolerance : spread[1] <= tolerance;
   if (a.cols() < needed || degenerate)
-    throw Error("an " + kind + " map needs at least " + std::to_string(needed) + " point pairs that are not all " +
+    throw Error(std::string(kind == "affine" ? "an " : "a ") + kind + " map needs at least " + std::to_string(needed) + " point pairs that are not all " +
                     (kind == "affine" ? "in one plane" : "on one line") + " (" + std::to_string(a.cols()) + " given)",
                 "give more, or more spread out, landmarks");
   if (kind != "affine")

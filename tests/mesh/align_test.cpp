@@ -71,7 +71,7 @@ TEST_CASE("the least-squares map of point pairs is exact for a similarity and an
   }
   // Collinear pairs cannot fix a rotation about their line.
   std::vector<Point> line = {{0, 0, 0}, {1, 1, 1}, {2, 2, 2}, {3, 3, 3}};
-  CHECK_THROWS_WITH(fit_map(line, line, "rigid"), Catch::StartsWith("an rigid map needs at least 3 point pairs that are not all on one line"));
+  CHECK_THROWS_WITH(fit_map(line, line, "rigid"), Catch::StartsWith("a rigid map needs at least 3 point pairs that are not all on one line"));
 }
 
 TEST_CASE("ICP from three rough landmarks recovers a known similarity", "[mesh][align]") {
