@@ -9,15 +9,30 @@
 #include <vtkXMLPolyDataReader.h>
 #include <vtkXMLPolyDataWriter.h>
 
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
 #include "framework/error.h"
 #include "nodes/io/volume.h"
 #include "nodes/io/vtk_messages.h"
+#include "nodes/io/vtk_xml_check.h"
 
 namespace mf::nodes::io {
 
 namespace {
 
+// The triangles of a cell array's polygons (or strips): n - 2 per cell of n points.
+std::size_t triangle_count(vtkCellArray* cells) {
+  std::size_t n = 0;
+  if (!cells) return n;
+  for (vtkIdType c = 0; c < cells->GetNumberOfCells(); ++c)
+    n += static_cast<std::size_t>(std::max<vtkIdType>(cells->GetCellSize(c) - 2, 0));
+  return n;
+}
+
 void add_polygons(vtkCellArray* cells, Surface& s, bool strips) {
+  if (!cells) return;
   auto it = vtk::TakeSmartPointer(cells->NewIterator());
   for (it->GoToFirstCell(); !it->IsDoneWithTraversal(); it->GoToNextCell()) {
     vtkIdType n;
@@ -41,6 +56,7 @@ Surface read_vtp(const std::filesystem::path& path) {
   messages.watch(reader);
   if (!reader->CanReadFile(name.c_str()))
     throw Error("'" + name + "' is not a VTK XML poly data file", "give a .vtp file (ParaView: Save Data as .vtp)");
+  check_vtk_xml(path, VtkXmlKind::poly_data);
   reader->SetFileName(name.c_str());
   reader->Update();
   vtkPolyData* poly = reader->GetOutput();
@@ -50,9 +66,19 @@ Surface read_vtp(const std::filesystem::path& path) {
   Surface s;
   const vtkIdType n = poly->GetNumberOfPoints();
   s.points.resize(static_cast<std::size_t>(n));
-  for (vtkIdType i = 0; i < n; ++i) poly->GetPoint(i, s.points[i].data());
-  if (poly->GetPolys()) add_polygons(poly->GetPolys(), s, false);
-  if (poly->GetStrips()) add_polygons(poly->GetStrips(), s, true);
+  for (vtkIdType i = 0; i < n; ++i) {
+    auto& x = s.points[static_cast<std::size_t>(i)];
+    poly->GetPoint(i, x.data());
+    if (!std::isfinite(x[0]) || !std::isfinite(x[1]) || !std::isfinite(x[2])) {
+      std::ostringstream point;
+      point << x[0] << " " << x[1] << " " << x[2];
+      throw Error("'" + name + "': point " + std::to_string(i) + " has a coordinate that is not finite (" + point.str() + ")",
+                  "the file is corrupt; export it again");
+    }
+  }
+  s.triangles.reserve(triangle_count(poly->GetPolys()) + triangle_count(poly->GetStrips()));
+  add_polygons(poly->GetPolys(), s, false);
+  add_polygons(poly->GetStrips(), s, true);
   if (s.triangles.empty())
     throw Error("'" + name + "' has no polygons (" + std::to_string(poly->GetNumberOfCells()) + " vertex or line cells)",
                 "give a surface file: triangles, polygons or triangle strips");

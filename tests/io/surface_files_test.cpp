@@ -113,6 +113,6 @@ TEST_CASE("surface reading errors name the file and the problem", "[io][surface]
   write_text(dir / "odd.stl", "solid x\n vertex 0 0 0\n vertex 1 0 0\nendsolid\n");
   CHECK(read_error(dir / "odd.stl") == quoted(dir / "odd.stl") + " has 2 vertices, not a positive multiple of 3");
   write_text(dir / "bad.vtp", "<VTKFile type=\"PolyData\"><PolyData><Piece NumberOfPoints=\"1\"");
-  CHECK_THAT(read_error(dir / "bad.vtp"), Catch::StartsWith("cannot read " + quoted(dir / "bad.vtp")));
+  CHECK_THAT(read_error(dir / "bad.vtp"), Catch::StartsWith((dir / "bad.vtp").string() + ":1: not a valid VTK XML file: malformed XML: "));
   CHECK_THAT(read_error(dir / "missing.vtp"), Catch::Contains("missing.vtp"));
 }

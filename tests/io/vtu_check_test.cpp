@@ -5,6 +5,7 @@
 #include "framework/memory_limit.h"
 #include "io_test_util.h"
 #include "mesh_test_util.h"
+#include "vtk_xml_test_util.h"
 
 using namespace mf;
 using namespace mf::test;
@@ -13,28 +14,8 @@ using Catch::Matchers::StartsWith;
 
 namespace {
 
-std::string base64(const std::string& bytes) {
-  static const char* alphabet = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-  auto byte = [&](std::size_t i) { return i < bytes.size() ? static_cast<unsigned char>(bytes[i]) : 0u; };
-  std::string out;
-  for (std::size_t i = 0; i < bytes.size(); i += 3) {
-    const unsigned v = byte(i) << 16 | byte(i + 1) << 8 | byte(i + 2);
-    out += alphabet[v >> 18 & 63];
-    out += alphabet[v >> 12 & 63];
-    out += i + 1 < bytes.size() ? alphabet[v >> 6 & 63] : '=';
-    out += i + 2 < bytes.size() ? alphabet[v & 63] : '=';
-  }
-  return out;
-}
-
-struct Array {
-  std::string section, name, type;
-  int components;
-  std::string bytes, text;  // binary values, and the same values as ASCII
-};
-
 // A unit-cube hexahedron: Points, then connectivity, offsets and types.
-std::vector<Array> hex_arrays() {
+std::vector<XmlArray> hex_arrays() {
   std::vector<double> points = {0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0, 0, 0, 1, 1, 0, 1, 1, 1, 1, 0, 1, 1};
   std::vector<std::int64_t> connectivity = {0, 1, 2, 3, 4, 5, 6, 7}, offsets = {8};
   std::string text;
@@ -45,53 +26,10 @@ std::vector<Array> hex_arrays() {
           {"Cells", "types", "UInt8", 1, std::string(1, '\x0c'), "12"}};
 }
 
-// The hexahedron as a hand-written .vtu, uncompressed: `format` ascii, binary (inline base64) or appended
-// (`encoding` raw or base64), with UInt32 or UInt64 block headers.
+// The hexahedron as a hand-written .vtu (vtk_xml_file).
 std::string hex_vtu(const std::string& format, const std::string& encoding = "raw", bool header64 = false) {
-  std::string out = "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" "
-                    "header_type=\"" + std::string(header64 ? "UInt64" : "UInt32") + "\">\n<UnstructuredGrid>\n"
-                    "<Piece NumberOfPoints=\"8\" NumberOfCells=\"1\">\n";
-  std::string appended, section;
-  for (const auto& a : hex_arrays()) {
-    if (a.section != section) {
-      if (!section.empty()) out += "</" + section + ">\n";
-      out += "<" + a.section + ">\n";
-      section = a.section;
-    }
-    std::string block = header64 ? bytes_of(std::vector<std::uint64_t>{a.bytes.size()})
-                                 : bytes_of(std::vector<std::uint32_t>{static_cast<std::uint32_t>(a.bytes.size())});
-    block += a.bytes;
-    out += "<DataArray type=\"" + a.type + "\" Name=\"" + a.name + "\" NumberOfComponents=\"" + std::to_string(a.components) +
-           "\" format=\"" + format + "\"";
-    if (format == "appended") {
-      out += " offset=\"" + std::to_string(appended.size()) + "\"/>\n";
-      appended += encoding == "raw" ? block : base64(block);
-    } else {
-      out += ">\n" + (format == "ascii" ? a.text : base64(block)) + "\n</DataArray>\n";
-    }
-  }
-  out += "</" + section + ">\n</Piece>\n</UnstructuredGrid>\n";
-  if (format == "appended") out += "<AppendedData encoding=\"" + encoding + "\">\n_" + appended + "\n</AppendedData>\n";
-  return out + "</VTKFile>\n";
+  return vtk_xml_file("UnstructuredGrid", "NumberOfPoints=\"8\" NumberOfCells=\"1\"", hex_arrays(), format, encoding, header64);
 }
-
-std::string replaced(std::string text, const std::string& from, const std::string& to) {
-  const auto at = text.find(from);
-  REQUIRE(at != std::string::npos);
-  return text.replace(at, from.size(), to);
-}
-
-// The byte where the appended data starts (after the '_').
-std::size_t appended_start(const std::string& file) { return file.find('_', file.find("<AppendedData")) + 1; }
-
-// The 1-based line of the first occurrence of `text`.
-std::string line_of(const std::string& file, const std::string& text) {
-  const auto at = file.find(text);
-  REQUIRE(at != std::string::npos);
-  return std::to_string(std::count(file.begin(), file.begin() + static_cast<std::ptrdiff_t>(at), '\n') + 1);
-}
-
-void put_u32(std::string& file, std::size_t at, std::uint32_t v) { std::memcpy(&file[at], &v, sizeof v); }
 
 }  // namespace
 

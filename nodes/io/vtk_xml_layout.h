@@ -1,5 +1,5 @@
-// The XML part of a VTK XML file, up to <AppendedData> (VTK's raw data after it is not XML): the elements
-// the checks need, their lines, and where each data array's text lies in the file.
+// The XML part of a VTK XML file (.vtu, .vtp), up to <AppendedData> (VTK's raw data after it is not XML):
+// the elements the checks need, their lines, and where each data array's text lies in the file.
 #pragma once
 #include <cstdint>
 #include <filesystem>
@@ -19,7 +19,7 @@ struct VtkXmlElement {
 };
 
 struct VtkXmlArray : VtkXmlElement {
-  std::string section;  ///< the parent element: Points, Cells, PointData, CellData or FieldData
+  std::string section;  ///< the parent element: Points, Cells, Polys, PointData, CellData, FieldData, ...
   int piece = -1;       ///< index into VtkXmlLayout::pieces; -1: field data outside a piece
   bool has_text = false;
   std::uint64_t text_begin = 0, text_end = 0;  ///< inline data: the bytes of the element's text in the file

@@ -1,4 +1,4 @@
-#include "nodes/io/vtu_layout.h"
+#include "nodes/io/vtk_xml_layout.h"
 
 #include <vtk_expat.h>
 
