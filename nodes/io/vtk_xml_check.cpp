@@ -57,7 +57,7 @@ int word_size(const std::string& type) {
 struct CellSection {
   std::string element;             // Cells, Verts, Lines, Strips, Polys
   std::string count;               // the <Piece> attribute that counts its cells
-  std::vector<std::string> sized;  // the arrays with one value per cell, "offsets" first
+  std::vector<std::string> sized;  // the names of the arrays with one value per cell
   bool triangles = false;          // read_vtp makes at most one triangle (3 int64) per connectivity value
 };
 
