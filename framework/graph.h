@@ -83,6 +83,7 @@ struct Pipeline {
   std::vector<Instance> nodes;  ///< topologically ordered
   std::vector<OutputSlot> outputs;
   std::vector<std::string> variants;  ///< {"base"} when the graph declares none
+  std::map<std::string, std::string> better;  ///< scalar name -> "higher" | "lower", from the graph's 'better:'
   /// Type name a source produces.
   std::string source_type(const Source& s) const;
   /// Index of the instance with this id in a variant, or -1.

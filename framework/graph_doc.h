@@ -1,6 +1,7 @@
 // The parsed form of one YAML graph file, before expansion (internal to the loader).
 #pragma once
 #include <filesystem>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -66,6 +67,7 @@ struct GraphDoc {
   std::vector<NodeDecl> nodes;
   std::vector<OutputDecl> outputs;
   std::vector<VariantDecl> variants;
+  std::map<std::string, std::string> better;  ///< scalar name -> "higher" | "lower" (for comparison tables)
   bool unreadable = false;  ///< missing or not YAML: already reported, nothing else to check
   const NodeDecl* find_node(const std::string& id) const;
 };

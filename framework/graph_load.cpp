@@ -120,6 +120,7 @@ class Loader {
 
   Pipeline load() {
     apply_sets();
+    pipe_.better = doc_.better;
     const auto variants = expand_sweeps();
     resolve_inputs();
     check_override_names();

@@ -129,7 +129,7 @@ class Parser {
       error(root, "a graph file must be a mapping with 'morphflow: 1', 'inputs', 'nodes' and 'outputs'", kGraphShape);
       return doc;
     }
-    check_keys(root, {"morphflow", "doc", "inputs", "nodes", "outputs", "variants"}, "the graph");
+    check_keys(root, {"morphflow", "doc", "inputs", "nodes", "outputs", "variants", "better"}, "the graph");
     if (!root["morphflow"]) {
       diags_.push_back({{file_, 1, 1}, "missing 'morphflow: 1' at the top of the graph", "add the line 'morphflow: 1'"});
     } else if (root["morphflow"].Scalar() != "1") {
@@ -239,6 +239,18 @@ class Parser {
           var.changes.push_back(std::move(c));
         }
         doc.variants.push_back(std::move(var));
+      }
+    }
+    // Which way a scalar improves, so comparison tables can mark the best variant; names match a
+    // column in full ("score.metrics.psnr") or by its last part ("psnr").
+    if (auto b = root["better"]; b && is_map(b, "'better'")) {
+      unique_keys(b, "scalar", "'better'", "say once which way each scalar improves");
+      for (auto it = b.begin(); it != b.end(); ++it) {
+        const auto name = key_name(it->first);
+        const auto way = scalar(it->second, "'better' of '" + name + "'");
+        if (way != "higher" && way != "lower")
+          error(it->second, "'better' of '" + name + "' is '" + way + "'", "write higher or lower");
+        else doc.better[name] = way;
       }
     }
     return doc;

@@ -1,6 +1,9 @@
 #include "framework/report.h"
 
+#include <algorithm>
 #include <cctype>
+#include <cmath>
+#include <optional>
 #include <fstream>
 #include <iomanip>
 #include <map>
@@ -15,20 +18,6 @@ using nlohmann::json;
 namespace {
 
 std::string number_text(double v) { return param_text(v); }
-
-// Numbers of each variant: variant -> column -> value.
-std::pair<std::vector<std::string>, std::map<std::string, std::map<std::string, double>>> comparison(const RunReport& report) {
-  std::vector<std::string> columns;
-  std::set<std::string> seen;
-  std::map<std::string, std::map<std::string, double>> rows;
-  for (const auto& n : report.nodes)
-    for (const auto& num : n.numbers) {
-      std::string col = n.id + "." + num.name;
-      if (seen.insert(col).second) columns.push_back(col);
-      for (const auto& v : n.variants) rows[v][col] = num.value;
-    }
-  return {columns, rows};
-}
 
 std::string csv_cell(const std::string& s) {
   if (s.find_first_of(",\"\n") == std::string::npos) return s;
@@ -80,6 +69,7 @@ std::string report_json(const RunReport& report) {
   json j;
   j["graph"] = report.graph_file;
   j["variants"] = report.variants;
+  j["better"] = report.better;
   j["total_seconds"] = report.total_seconds;
   j["peak_memory_bytes"] = report.peak_memory_bytes;
   j["ok"] = report.ok();
@@ -216,18 +206,68 @@ std::string pipeline_dot(const Pipeline& pipe, const std::map<std::string, std::
   return s.str();
 }
 
+const double* Comparison::value(const std::string& variant, const std::string& column) const {
+  auto v = values.find(variant);
+  if (v == values.end()) return nullptr;
+  auto c = v->second.find(column);
+  return c == v->second.end() ? nullptr : &c->second;
+}
+
+Comparison compare_variants(const RunReport& report) {
+  Comparison c;
+  c.variants = report.variants;
+  std::set<std::string> seen;
+  for (const auto& n : report.nodes)
+    for (const auto& num : n.numbers) {
+      std::string col = n.id + "." + num.name;
+      if (seen.insert(col).second) c.columns.push_back(col);
+      for (const auto& v : n.variants) c.values[v][col] = num.value;
+    }
+  for (const auto& col : c.columns) {
+    const double* first = c.value(c.variants.front(), col);
+    bool same = first != nullptr;
+    for (const auto& v : c.variants) {
+      const double* x = c.value(v, col);
+      same = same && x && *x == *first;
+    }
+    (same ? c.constant : c.varying).push_back(col);
+  }
+  for (const auto& col : c.varying) {
+    const auto last = col.substr(col.rfind('.') + 1);
+    auto it = report.better.find(col);
+    if (it == report.better.end()) it = report.better.find(last);
+    if (it == report.better.end()) continue;
+    c.better[col] = it->second;
+    std::optional<double> best;
+    for (const auto& v : c.variants)
+      if (const double* x = c.value(v, col); x && !std::isnan(*x))
+        if (!best || (it->second == "higher" ? *x > *best : *x < *best)) best = *x;
+    if (best)
+      for (const auto& v : c.variants)
+        if (const double* x = c.value(v, col); x && *x == *best) c.best[col].push_back(v);
+  }
+  return c;
+}
+
+std::string significant(double v, int digits) {
+  if (std::isfinite(v) && v == std::round(v) && std::fabs(v) < 1e9) return std::to_string(static_cast<long long>(v));
+  char buf[48];
+  std::snprintf(buf, sizeof buf, "%.*g", digits, v);
+  return buf;
+}
+
 std::string comparison_csv(const RunReport& report) {
   if (report.variants.size() < 2) return {};
-  auto [columns, rows] = comparison(report);
+  const auto c = compare_variants(report);
   std::ostringstream s;
   s << "variant";
-  for (const auto& c : columns) s << "," << csv_cell(c);
+  for (const auto& col : c.columns) s << "," << csv_cell(col);
   s << "\n";
-  for (const auto& v : report.variants) {
+  for (const auto& v : c.variants) {
     s << csv_cell(v);
-    for (const auto& c : columns) {
+    for (const auto& col : c.columns) {
       s << ",";
-      if (auto it = rows[v].find(c); it != rows[v].end()) s << number_text(it->second);
+      if (const double* x = c.value(v, col)) s << number_text(*x);
     }
     s << "\n";
   }
@@ -236,20 +276,43 @@ std::string comparison_csv(const RunReport& report) {
 
 std::string comparison_markdown(const RunReport& report) {
   if (report.variants.size() < 2) return {};
-  auto [columns, rows] = comparison(report);
+  const auto c = compare_variants(report);
   std::ostringstream s;
+  if (!c.constant.empty()) {
+    s << "Same in all " << c.variants.size() << " variants: ";
+    for (std::size_t i = 0; i < c.constant.size(); ++i)
+      s << (i ? ", " : "") << c.constant[i] << " = " << significant(*c.value(c.variants.front(), c.constant[i]));
+    s << "\n\n";
+  }
+  if (c.varying.empty()) {
+    s << "No scalar differs between the variants.\n";
+    return s.str();
+  }
   s << "| variant |";
-  for (const auto& c : columns) s << " " << c << " |";
+  for (const auto& col : c.varying) s << " " << col << " |";
   s << "\n|---|";
-  for (std::size_t i = 0; i < columns.size(); ++i) s << "---|";
+  for (std::size_t i = 0; i < c.varying.size(); ++i) s << "---:|";
   s << "\n";
-  for (const auto& v : report.variants) {
+  for (const auto& v : c.variants) {
     s << "| " << v << " |";
-    for (const auto& c : columns) {
-      auto it = rows[v].find(c);
-      s << " " << (it == rows[v].end() ? "" : number_text(it->second)) << " |";
+    for (const auto& col : c.varying) {
+      const double* x = c.value(v, col);
+      auto b = c.best.find(col);
+      const bool best = x && b != c.best.end() && std::count(b->second.begin(), b->second.end(), v);
+      s << " " << (x ? (best ? "**" + significant(*x) + "**" : significant(*x)) : std::string()) << " |";
     }
     s << "\n";
+  }
+  if (!c.better.empty()) {
+    std::vector<std::string> rules;
+    for (const auto& col : c.varying)
+      if (auto it = c.better.find(col); it != c.better.end()) {
+        auto rule = it->second + " " + col.substr(col.rfind('.') + 1);
+        if (std::find(rules.begin(), rules.end(), rule) == rules.end()) rules.push_back(rule);
+      }
+    s << "\n**Bold**: best per column (";
+    for (std::size_t i = 0; i < rules.size(); ++i) s << (i ? ", " : "") << rules[i];
+    s << " is better).\n";
   }
   return s.str();
 }

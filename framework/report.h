@@ -1,6 +1,7 @@
 // What a run tells people: the JSON report, the end-of-run table, Graphviz DOT, ablation comparisons.
 #pragma once
 #include <filesystem>
+#include <map>
 #include <string>
 
 #include "framework/graph.h"
@@ -18,8 +19,26 @@ std::map<std::string, std::string> read_report_statuses(const std::filesystem::p
 std::string report_table(const RunReport& report);
 /// Graphviz DOT of a pipeline, nodes coloured by status when `statuses` has them ("id@variant", else "id").
 std::string pipeline_dot(const Pipeline& pipeline, const std::map<std::string, std::string>& statuses = {});
-/// Rows = variants, columns = every "node.port.number" seen; CSV and Markdown. Empty with one variant.
+/// The scalars of each variant of a run, split into those that differ between variants and those that
+/// are the same in all (the shared prefix's), with the best variant(s) of each differing column where the
+/// graph's 'better:' says which way it improves.
+struct Comparison {
+  std::vector<std::string> variants;
+  std::vector<std::string> columns;   ///< every "node.port.number" seen, in report order
+  std::vector<std::string> varying;   ///< columns whose value differs (or is missing) in some variant
+  std::vector<std::string> constant;  ///< columns equal in every variant
+  std::map<std::string, std::map<std::string, double>> values;  ///< variant -> column -> value
+  std::map<std::string, std::string> better;                     ///< varying column -> higher | lower
+  std::map<std::string, std::vector<std::string>> best;          ///< varying column -> best variants
+  const double* value(const std::string& variant, const std::string& column) const;
+};
+Comparison compare_variants(const RunReport& report);
+/// A number to `digits` significant digits ("%.4g"), integers below 1e9 in full.
+std::string significant(double value, int digits = 4);
+/// Rows = variants, columns = every "node.port.number" seen, full precision. Empty with one variant.
 std::string comparison_csv(const RunReport& report);
+/// For people: the constant scalars once above, a table of the differing ones to 4 significant digits,
+/// the best value per column in bold. Empty with one variant.
 std::string comparison_markdown(const RunReport& report);
 
 /// The first sentence of a node doc: up to the first period outside parentheses that ends the text or

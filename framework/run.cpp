@@ -183,6 +183,7 @@ class Executor {
     RunReport report;
     report.graph_file = pipe_.graph_file.string();
     report.variants = pipe_.variants;
+    report.better = pipe_.better;
     if (!input_error.empty()) {
       for (auto& r : records_) {
         r.status = NodeStatus::Skipped;

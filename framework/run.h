@@ -2,6 +2,7 @@
 #pragma once
 #include <atomic>
 #include <cstdint>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -51,6 +52,7 @@ struct OutputRecord {
 struct RunReport {
   std::string graph_file;
   std::vector<std::string> variants;
+  std::map<std::string, std::string> better;  ///< the graph's 'better:' (scalar name -> higher | lower)
   std::vector<InputRecord> inputs;
   std::vector<NodeRecord> nodes;
   std::vector<OutputRecord> outputs;

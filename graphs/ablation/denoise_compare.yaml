@@ -29,6 +29,8 @@ nodes:
            params: {peak: 255, mask_threshold: 10}}
 outputs:
   metrics: {from: score.metrics}
+better: {psnr: higher, psnr_masked: higher, ssim: higher, ssim_masked: higher, qilv: higher, qilv_masked: higher,
+         mse: lower, mse_masked: lower}
 variants:
   aadm_no_median: {median: {params: {noise_sigma: 0}}}
   gaussian: {den: {type: denoise.gaussian, params: {sigma_mm: 1.0}},

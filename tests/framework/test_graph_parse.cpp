@@ -27,7 +27,7 @@ TEST_CASE("an unknown top-level key is reported with the nearest allowed key", "
                       "  a: {type: test.count}\n");
   auto d = only_error(g);
   CHECK(d.str() == "error: " + g.string() + ":2:1: unknown key 'noodes' in the graph\n"
-                   "help: did you mean 'nodes'? allowed keys: morphflow, doc, inputs, nodes, outputs, variants");
+                   "help: did you mean 'nodes'? allowed keys: morphflow, doc, inputs, nodes, outputs, variants, better");
 }
 
 TEST_CASE("an unknown key in a node is reported with the nearest allowed key", "[graph_parse]") {

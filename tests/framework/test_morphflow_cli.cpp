@@ -222,8 +222,10 @@ TEST_CASE("a sweep on the command line writes a comparison table with one row pe
   CHECK(lines[1].rfind("s.sigma_mm=0,", 0) == 0);
   CHECK(lines[2].rfind("s.sigma_mm=1,", 0) == 0);
   CHECK(lines[3].rfind("s.sigma_mm=2,", 0) == 0);
+  // The voxel count is the same in every variant: said once above a table of what differs.
   const auto md = read_file(dir / "report.comparison.md");
-  CHECK(std::count(md.begin(), md.end(), '\n') == 5);
+  CHECK(md.rfind("Same in all 3 variants: st.stats.voxels = 1000\n\n| variant | st.stats.mean | st.stats.sd |", 0) == 0);
+  CHECK(std::count(md.begin(), md.end(), '\n') == 7);
   // p is shared by all three variants: it appears once in the report.
   int phantoms = 0;
   const json j = json::parse(read_file(report));

@@ -210,4 +210,95 @@ TEST_CASE("the registry JSON exports types, ports and params", "[report]") {
   CHECK(j.at("nodes").at("image.arith").at("params").at(0).at("choices").size() == 7);
 }
 
+namespace {
+
+// A report of three variants sharing node `pre` (constant scalars) and differing in `score`.
+RunReport three_variant_report() {
+  RunReport r;
+  r.variants = {"base", "smooth", "sharp"};
+  r.better = {{"psnr", "higher"}, {"score.metrics.mse", "lower"}};
+  NodeRecord pre;
+  pre.id = "pre";
+  pre.variants = r.variants;
+  pre.numbers = {{"out.sigma", 12.345678901234567, ""}, {"out.voxels", 262144, ""}};
+  r.nodes.push_back(pre);
+  const double psnr[] = {31.234567, 33.98765, 29.5}, mse[] = {0.00123456, 0.002, 0.000987654321}, ssim[] = {0.9, 0.91, 0.9};
+  for (int v = 0; v < 3; ++v) {
+    NodeRecord n;
+    n.id = "score";
+    n.variants = {r.variants[v]};
+    n.numbers = {{"metrics.psnr", psnr[v], "dB"}, {"metrics.mse", mse[v], ""}, {"metrics.ssim", ssim[v], ""}};
+    r.nodes.push_back(n);
+  }
+  return r;
+}
+
+}  // namespace
+
+TEST_CASE("the variant comparison shows the constant scalars once and the differing ones to 4 digits with the best in bold", "[report][variants]") {
+  const auto md = comparison_markdown(three_variant_report());
+  CHECK(md ==
+        "Same in all 3 variants: pre.out.sigma = 12.35, pre.out.voxels = 262144\n\n"
+        "| variant | score.metrics.psnr | score.metrics.mse | score.metrics.ssim |\n"
+        "|---|---:|---:|---:|\n"
+        "| base | 31.23 | 0.001235 | 0.9 |\n"
+        "| smooth | **33.99** | 0.002 | 0.91 |\n"
+        "| sharp | 29.5 | **0.0009877** | 0.9 |\n"
+        "\n**Bold**: best per column (higher psnr, lower mse is better).\n");
+}
+
+TEST_CASE("the variant comparison CSV keeps every scalar at full precision", "[report][variants]") {
+  const auto csv = comparison_csv(three_variant_report());
+  CHECK(csv ==
+        "variant,pre.out.sigma,pre.out.voxels,score.metrics.psnr,score.metrics.mse,score.metrics.ssim\n"
+        "base,12.345678901234567,262144,31.234567,0.00123456,0.9\n"
+        "smooth,12.345678901234567,262144,33.98765,0.002,0.91\n"
+        "sharp,12.345678901234567,262144,29.5,0.000987654321,0.9\n");
+}
+
+TEST_CASE("tied best values are all marked and a scalar missing in one variant counts as differing", "[report][variants]") {
+  auto r = three_variant_report();
+  r.better = {{"ssim", "higher"}};
+  NodeRecord only;
+  only.id = "extra";
+  only.variants = {"sharp"};
+  only.numbers = {{"out.n", 3, ""}};
+  r.nodes.push_back(only);
+  const auto c = compare_variants(r);
+  CHECK(c.constant == std::vector<std::string>{"pre.out.sigma", "pre.out.voxels"});
+  CHECK(c.varying == std::vector<std::string>{"score.metrics.psnr", "score.metrics.mse", "score.metrics.ssim", "extra.out.n"});
+  CHECK(c.best.at("score.metrics.ssim") == std::vector<std::string>{"smooth"});
+  r.nodes[1].numbers[2].value = 0.91;  // base now ties smooth
+  CHECK(compare_variants(r).best.at("score.metrics.ssim") == std::vector<std::string>{"base", "smooth"});
+  CHECK(comparison_markdown(r).find("| sharp | 29.5 | 0.0009877 | 0.9 | 3 |") != std::string::npos);
+}
+
+TEST_CASE("numbers print to 4 significant digits and whole numbers in full", "[report]") {
+  CHECK(significant(3.14159265) == "3.142");
+  CHECK(significant(-0.000123456) == "-0.0001235");
+  CHECK(significant(1234567.8) == "1.235e+06");
+  CHECK(significant(262144) == "262144");
+  CHECK(significant(-7) == "-7");
+  CHECK(significant(std::nan("")) == "nan");
+}
+
+TEST_CASE("a graph's 'better:' reaches the report and a wrong direction is refused", "[report][variants]") {
+  TempDir dir;
+  auto g = write_yaml(dir, "g.yaml",
+                      "morphflow: 1\n"
+                      "nodes:\n"
+                      "  a: {type: test.count, params: {value: 1}}\n"
+                      "variants:\n"
+                      "  two: {a: {params: {value: 2}}}\n"
+                      "better: {value: higher}\n");
+  auto run = run_graph(g, dir / "cache");
+  CHECK(run.report.better == std::map<std::string, std::string>{{"value", "higher"}});
+  CHECK(comparison_markdown(run.report).find("| two | **2** |") != std::string::npos);
+  CHECK(json::parse(report_json(run.report)).at("better").at("value") == "higher");
+  auto bad = write_yaml(dir, "bad.yaml", "morphflow: 1\nnodes:\n  a: {type: test.count}\nbetter: {value: up}\n");
+  const auto d = only_error(bad);
+  CHECK(d.message == "'better' of 'value' is 'up'");
+  CHECK(d.help == "write higher or lower");
+}
+
 }  // namespace mf::test

@@ -547,12 +547,14 @@ TEST_CASE("variants run their shared upstream prefix once", "[run][variants]") {
         "base,1,2,3,3\n"
         "two,1,2,4,4\n"
         "ten,1,2,12,12\n");
+  // The shared prefix's scalars once above; the table keeps only what differs.
   CHECK(comparison_markdown(run.report) ==
-        "| variant | src.out.value | pre.out.value | mid.out.value | leaf.out.value |\n"
-        "|---|---|---|---|---|\n"
-        "| base | 1 | 2 | 3 | 3 |\n"
-        "| two | 1 | 2 | 4 | 4 |\n"
-        "| ten | 1 | 2 | 12 | 12 |\n");
+        "Same in all 3 variants: src.out.value = 1, pre.out.value = 2\n\n"
+        "| variant | mid.out.value | leaf.out.value |\n"
+        "|---|---:|---:|\n"
+        "| base | 3 | 3 |\n"
+        "| two | 4 | 4 |\n"
+        "| ten | 12 | 12 |\n");
 }
 
 TEST_CASE("a sweep runs one variant per value and shares the prefix", "[run][variants]") {
