@@ -5,7 +5,11 @@
 #include <chrono>
 #include <cstdlib>
 #include <cstring>
+#include <fcntl.h>
 #include <fstream>
+#include <streambuf>
+#include <sys/stat.h>
+#include <unistd.h>
 #include "framework/packed.h"
 
 #include "framework/error.h"
@@ -17,14 +21,68 @@ namespace fs = std::filesystem;
 namespace {
 constexpr char kMagic[8] = {'M', 'F', 'C', 'A', 'C', 'H', 'E', '1'};
 
-std::string read_bytes(const fs::path& path, std::uint64_t offset, std::uint64_t size) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error("cannot open " + path.string());
-  in.seekg(static_cast<std::streamoff>(offset));
+// An open entry file: readers work on the descriptor, so a concurrent writer that renames a new file
+// into place mid-read cannot mix two files (size from one, bytes from the other).
+struct EntryFile {
+  int fd = -1;
+  struct stat st {};
+  explicit EntryFile(const fs::path& path) {
+    fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd >= 0 && ::fstat(fd, &st) != 0) {
+      ::close(fd);
+      fd = -1;
+    }
+  }
+  ~EntryFile() {
+    if (fd >= 0) ::close(fd);
+  }
+  EntryFile(const EntryFile&) = delete;
+  EntryFile& operator=(const EntryFile&) = delete;
+  explicit operator bool() const { return fd >= 0; }
+};
+
+std::string read_bytes(int fd, std::uint64_t offset, std::uint64_t size) {
   std::string buf(size, '\0');
-  in.read(buf.data(), static_cast<std::streamsize>(size));
-  if (static_cast<std::uint64_t>(in.gcount()) != size) throw std::runtime_error("short read");
+  std::uint64_t done = 0;
+  while (done < size) {
+    const ssize_t n = ::pread(fd, buf.data() + done, size - done, static_cast<off_t>(offset + done));
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) throw std::runtime_error("short read");
+    done += static_cast<std::uint64_t>(n);
+  }
   return buf;
+}
+
+// A read-only stream over a descriptor (from `offset`), for read_packed.
+class FdStreamBuf final : public std::streambuf {
+ public:
+  FdStreamBuf(int fd, std::uint64_t offset) : fd_(fd), pos_(offset), buf_(1 << 16) {}
+
+ protected:
+  int_type underflow() override {
+    ssize_t n;
+    do n = ::pread(fd_, buf_.data(), buf_.size(), static_cast<off_t>(pos_));
+    while (n < 0 && errno == EINTR);
+    if (n <= 0) return traits_type::eof();
+    pos_ += static_cast<std::uint64_t>(n);
+    setg(buf_.data(), buf_.data(), buf_.data() + n);
+    return traits_type::to_int_type(buf_[0]);
+  }
+
+ private:
+  int fd_;
+  std::uint64_t pos_;
+  std::vector<char> buf_;
+};
+
+// Removes a damaged entry only if the path still names the file found damaged: a writer may have
+// renamed a good one into place since, and that one must stay.
+void remove_if_same(const fs::path& path, const struct stat& damaged) {
+  struct stat now {};
+  if (::stat(path.c_str(), &now) == 0 && now.st_ino == damaged.st_ino && now.st_dev == damaged.st_dev) {
+    std::error_code ec;
+    fs::remove(path, ec);
+  }
 }
 
 std::string encode_header(const CacheEntry& e) {
@@ -53,23 +111,25 @@ std::string encode_header(const CacheEntry& e) {
 }
 
 // Reads and checks the header: magic, header checksum, and that the file is as long as it says.
-std::optional<CacheEntry> read_header(const fs::path& path, std::string& problem) {
-  std::error_code ec;
-  auto size = fs::file_size(path, ec);
-  if (ec) return std::nullopt;
+std::optional<CacheEntry> read_header(const EntryFile& file, const fs::path& path, std::string& problem) {
+  const auto size = static_cast<std::uint64_t>(file.st.st_size);
   try {
-    auto head = read_bytes(path, 0, 8 + 8);
+    if (size < 16) {
+      problem = "truncated header";
+      return std::nullopt;
+    }
+    auto head = read_bytes(file.fd, 0, 8 + 8);
     if (head.compare(0, 8, kMagic, 8) != 0) {
       problem = "bad magic";
       return std::nullopt;
     }
     std::uint64_t header_len;
     std::memcpy(&header_len, head.data() + 8, 8);
-    if (header_len > size) {
+    if (header_len > size || 16 + header_len + 8 > size) {
       problem = "truncated header";
       return std::nullopt;
     }
-    auto header = read_bytes(path, 16, header_len + 8);
+    auto header = read_bytes(file.fd, 16, header_len + 8);
     std::uint64_t sum;
     std::memcpy(&sum, header.data() + header_len, 8);
     if (checksum64(header.data(), header_len) != sum) {
@@ -113,6 +173,8 @@ std::optional<CacheEntry> read_header(const fs::path& path, std::string& problem
     }
     e.file_size = size;
     e.key = Digest::from_hex(path.stem().string());
+    e.inode = static_cast<std::uint64_t>(file.st.st_ino);
+    std::error_code ec;
     e.used = fs::last_write_time(path, ec);
     return e;
   } catch (const std::exception& ex) {
@@ -143,18 +205,19 @@ fs::path Cache::entry_path(const Digest& key) const {
 
 std::optional<CacheEntry> Cache::lookup(const Digest& key, std::string* problem) const {
   auto path = entry_path(key);
-  std::error_code ec;
-  if (!fs::exists(path, ec)) return std::nullopt;
+  EntryFile file(path);
+  if (!file) return std::nullopt;
   std::string why;
-  auto e = read_header(path, why);
+  auto e = read_header(file, path, why);
   if (!e) {
     if (!why.empty()) {
-      fs::remove(path, ec);
+      remove_if_same(path, file.st);
       if (problem) *problem = "corrupt cache entry " + key.hex() + " (" + why + ") was removed";
     }
     return std::nullopt;
   }
   e->key = key;
+  std::error_code ec;
   fs::last_write_time(path, fs::file_time_type::clock::now(), ec);  // LRU for gc; harmless if it races
   return e;
 }
@@ -162,19 +225,29 @@ std::optional<CacheEntry> Cache::lookup(const Digest& key, std::string* problem)
 ValuePtr Cache::load(const Registry& registry, const CacheEntry& entry, std::size_t index) const {
   const auto& o = entry.outputs.at(index);
   auto path = entry_path(entry.key);
+  EntryFile file(path);
   auto fail = [&](const std::string& why) -> ValuePtr {
-    std::error_code ec;
-    fs::remove(path, ec);
+    if (file) remove_if_same(path, file.st);
     throw CorruptEntry("corrupt cache entry " + entry.key.hex() + " (" + entry.node_type + ", output '" + o.name +
                        "'): " + why + "; the entry was removed");
   };
   const TypeInfo* type = registry.find_type(o.type);
   if (!type) return fail("value type '" + o.type + "' is not registered (a plugin missing?)");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return fail("cannot open the file");
-  in.seekg(static_cast<std::streamoff>(o.offset));
+  if (!file) return fail("cannot open the file");
+  // Another process stored the same key since the lookup (renamed over it): read that file's layout.
+  CacheEntry::Output where = o;
+  if (entry.inode != 0 && static_cast<std::uint64_t>(file.st.st_ino) != entry.inode) {
+    std::string why;
+    auto now = read_header(file, path, why);
+    if (!now) return fail(why);
+    if (index >= now->outputs.size() || now->outputs[index].name != o.name || now->outputs[index].type != o.type)
+      return fail("it was replaced by an entry with other outputs");
+    where = now->outputs[index];
+  }
+  FdStreamBuf buf(file.fd, where.offset);
+  std::istream in(&buf);
   try {
-    return read_packed(in, {o.raw_size, o.packed_size, o.checksum}, type->decode);
+    return read_packed(in, {where.raw_size, where.packed_size, where.checksum}, type->decode);
   } catch (const std::exception& e) {
     return fail(e.what());
   }
@@ -237,7 +310,9 @@ std::vector<CacheEntry> Cache::list() const {
     if (ec) break;
     if (!it->is_regular_file() || it->path().extension() != ".mfc" || it->path().filename().string()[0] == '.') continue;
     std::string why;
-    if (auto e = read_header(it->path(), why)) out.push_back(*e);
+    EntryFile file(it->path());
+    if (!file) continue;
+    if (auto e = read_header(file, it->path(), why)) out.push_back(*e);
   }
   return out;
 }
@@ -249,10 +324,12 @@ std::vector<std::string> Cache::verify(const Registry& registry) const {
     if (ec) break;
     if (!it->is_regular_file() || it->path().extension() != ".mfc" || it->path().filename().string()[0] == '.') continue;
     std::string why;
-    auto e = read_header(it->path(), why);
+    EntryFile file(it->path());
+    if (!file) continue;  // removed or replaced meanwhile
+    auto e = read_header(file, it->path(), why);
     if (!e) {
       bad.push_back(it->path().stem().string() + ": " + why);
-      fs::remove(it->path(), ec);
+      remove_if_same(it->path(), file.st);
       continue;
     }
     // An entry of a type this registry lacks (a plugin not loaded) cannot be checked: keep it.

@@ -26,6 +26,7 @@ struct CacheEntry {
   };
   std::vector<Output> outputs;
   std::uint64_t file_size = 0;
+  std::uint64_t inode = 0;  ///< of the file the header was read from (a concurrent store may replace it)
   std::filesystem::file_time_type used;  ///< last write or hit (for gc)
 };
 

@@ -27,6 +27,12 @@ if(TARGET test_framework)
     MF_EXAMPLE_PLUGIN="$<TARGET_FILE:morphflow_example>"
     MF_WRONG_ABI_PLUGIN="$<TARGET_FILE:mf_wrong_abi_plugin>")
 endif()
+# The cohort tests drive the morphflow executable (local workers are child processes).
+mf_test_dir(test_cohort cohort mf_nodes mf_framework)
+if(TARGET test_cohort)
+  add_dependencies(test_cohort morphflow)
+  target_compile_definitions(test_cohort PRIVATE MF_MORPHFLOW_EXE="$<TARGET_FILE:morphflow>")
+endif()
 # TBB: the determinism test sets the thread count itself (the framework keeps TBB private).
 mf_test_dir(test_denoise denoise mf_nodes TBB::tbb)
 mf_test_dir(test_io io mf_nodes)

@@ -1,5 +1,6 @@
 // The morphflow command line: argument parsing and printing only; the work is in framework/ and nodes/.
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <atomic>
 #include <csignal>
 #include <cstdio>
@@ -8,6 +9,7 @@
 
 #include "framework/allocation_error.h"
 #include "framework/cache.h"
+#include "framework/cohort.h"
 #include "framework/graph.h"
 #include "framework/memory_limit.h"
 #include "framework/plugin.h"
@@ -113,6 +115,58 @@ int run_graph(const mf::Registry& reg, const fs::path& graph, const Common& c) {
   return report.ok() ? 0 : 1;
 }
 
+struct CohortArgs {
+  std::string graph, manifest, dir;
+  int jobs = 1;
+  int index = -1;
+};
+
+fs::path self_exe() {
+  std::error_code ec;
+  auto p = fs::read_symlink("/proc/self/exe", ec);
+  if (ec) throw mf::Error("cannot find the morphflow executable (/proc/self/exe): " + ec.message());
+  return p;
+}
+
+void on_event(const std::string& line) { std::cout << line << "\n" << std::flush; }
+
+int cohort_run(const mf::Registry& reg, const CohortArgs& a, const Common& c) {
+  const mf::Cohort cohort = mf::prepare_cohort(reg, a.graph, a.manifest, a.dir, cache_dir_of(c), c.plugins);
+  const mf::CohortPlan plan = mf::plan_cohort(reg, cohort);
+  std::cout << mf::plan_text(cohort, plan) << std::flush;
+  std::signal(SIGINT, on_sigint);
+  mf::LocalRunOptions opt;
+  opt.exe = self_exe();
+  opt.jobs = a.jobs;
+  opt.threads = c.threads;
+  opt.cancel = &g_cancel;
+  if (!c.quiet) opt.on_event = on_event;
+  const int not_done = plan.todo.empty() ? 0 : mf::run_cohort_local(cohort, plan.todo, opt);
+  std::signal(SIGINT, SIG_DFL);
+  const auto md = mf::write_cohort_tables(cohort, mf::collect_cohort(cohort));
+  std::cout << mf::status_text(mf::cohort_status(cohort));
+  std::cout << "tables: " << (cohort.dir / "cohort.csv").string() << ", " << (cohort.dir / "cohort.md").string() << "\n";
+  if (g_cancel) {
+    std::cerr << "cancelled: finished subjects and nodes are kept; run the same command again to continue\n";
+    return 130;
+  }
+  return not_done == 0 && plan.running.empty() ? 0 : 1;
+}
+
+int cohort_task(mf::Registry& reg, const CohortArgs& a, const Common& c) {
+  int index = a.index;
+  if (index < 0)
+    if (const char* t = std::getenv("SLURM_ARRAY_TASK_ID")) index = std::atoi(t);
+  if (index < 0) throw mf::Error("cohort task: no row given", "pass --index N, or run it as a Slurm array task");
+  int threads = c.threads;
+  if (threads == 0)
+    if (const char* t = std::getenv("SLURM_CPUS_PER_TASK")) threads = std::atoi(t);
+  for (const auto& p : mf::load_cohort(a.dir).plugins) mf::load_plugin(reg, p);
+  std::signal(SIGINT, on_sigint);
+  std::signal(SIGTERM, on_sigint);  // Slurm's scancel and time limit: stop cleanly, keep what finished
+  return mf::run_cohort_subject(reg, a.dir, index, threads, &g_cancel);
+}
+
 void add_overrides(CLI::App* app, Common& c) {
   app->add_option("--set", c.sets, "override a param: NODE.PARAM=VALUE")->take_all()->allow_extra_args(false);
   app->add_option("--input", c.inputs, "graph input file: NAME=PATH")->allow_extra_args(false);
@@ -187,6 +241,27 @@ int main(int argc, char** argv) {
   auto* info = app.add_subcommand("info", "summarise an image or mesh file");
   info->add_option("file", info_file, "image or mesh file")->required();
 
+  CohortArgs ca;
+  auto* cohort = app.add_subcommand("cohort", "run a graph for every subject of a manifest, sharing one cache");
+  cohort->require_subcommand(1);
+  auto* cohort_run_cmd = cohort->add_subcommand("run", "run (or rerun what failed or changed) every manifest row");
+  cohort_run_cmd->add_option("graph", ca.graph, "graph YAML file")->required();
+  cohort_run_cmd->add_option("manifest", ca.manifest, "CSV: id, one column per graph input, optional set:NODE.PARAM")->required();
+  cohort_run_cmd->add_option("--out", ca.dir, "cohort folder: DIR/<id>/ per subject, tables in DIR")->required();
+  cohort_run_cmd->add_option("--jobs", ca.jobs, "subjects run at once (the thread budget is split between them)")
+      ->check(CLI::PositiveNumber);
+  cohort_run_cmd->add_option("--threads", c.threads, "total thread budget (default: all cores)")->check(CLI::NonNegativeNumber);
+  cohort_run_cmd->add_flag("--quiet", c.quiet, "print only the summary");
+  auto* cohort_status_cmd = cohort->add_subcommand("status", "per subject: done, failed (node and log), running, not started");
+  cohort_status_cmd->add_option("dir", ca.dir, "cohort folder")->required();
+  auto* cohort_collect_cmd = cohort->add_subcommand("collect", "one table (csv, md) of every scalar per subject, failures listed");
+  cohort_collect_cmd->add_option("dir", ca.dir, "cohort folder")->required();
+  auto* cohort_task_cmd = cohort->add_subcommand("task", "run one row (what local workers and Slurm array tasks call)");
+  cohort_task_cmd->group("");  // internal
+  cohort_task_cmd->add_option("dir", ca.dir, "cohort folder")->required();
+  cohort_task_cmd->add_option("--index", ca.index, "row, from 0 (default $SLURM_ARRAY_TASK_ID)");
+  cohort_task_cmd->add_option("--threads", c.threads, "thread budget (default $SLURM_CPUS_PER_TASK, else all cores)");
+
   CLI11_PARSE(app, argc, argv);
   try {
     if (!max_memory.empty()) {
@@ -198,6 +273,20 @@ int main(int argc, char** argv) {
     mf::Registry reg;
     load_registry(reg, c);
     if (*run) return run_graph(reg, graph, c);
+    if (*cohort_run_cmd) return cohort_run(reg, ca, c);
+    if (*cohort_task_cmd) return cohort_task(reg, ca, c);
+    if (*cohort_status_cmd) {
+      const auto st = mf::cohort_status(mf::load_cohort(ca.dir));
+      std::cout << mf::status_text(st);
+      return std::all_of(st.begin(), st.end(), [](const mf::SubjectStatus& s) { return s.state == mf::SubjectState::Done; }) ? 0 : 1;
+    }
+    if (*cohort_collect_cmd) {
+      const auto co = mf::load_cohort(ca.dir);
+      const auto table = mf::collect_cohort(co);
+      std::cout << mf::write_cohort_tables(co, table) << "tables: " << (co.dir / "cohort.csv").string() << ", "
+                << (co.dir / "cohort_summary.csv").string() << ", " << (co.dir / "cohort.md").string() << "\n";
+      return table.failures.empty() ? 0 : 1;
+    }
     if (*demo) {
       fs::path g = mf::prepare_demo(reg, demo_dir);
       c.report = (fs::path(demo_dir) / "report.json").string();

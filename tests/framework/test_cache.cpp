@@ -398,4 +398,38 @@ TEST_CASE("verify without the plugin that registers a type leaves that type's en
   CHECK_FALSE(fs::exists(cache.entry_path(key_named("blob"))));
 }
 
+TEST_CASE("a reader holding a header loads the entry another process stored over it since, and removes nothing", "[cache][concurrency]") {
+  TempDir dir;
+  Cache cache(dir / "cache");
+  const auto key = key_named("same key");
+  // Two writers of one key whose results differ in size (a nondeterministic node): the second renames
+  // its file over the first after the reader's lookup.
+  auto small = make_image(4, 4, 4, [](auto i, auto, auto) { return i; });
+  auto large = test_image();
+  store_value(cache, key, small);
+  const auto seen = cache.lookup(key);
+  REQUIRE(seen);
+  store_value(cache, key, large);
+  const auto back = cache.load(test_registry(), *seen, 0);
+  CHECK(back->digest() == large->digest());
+  CHECK(fs::exists(cache.entry_path(key)));
+  CHECK(cache.verify(test_registry()).empty());
+}
+
+TEST_CASE("a damaged entry found by one reader is not removed once a good one has replaced it", "[cache][concurrency]") {
+  TempDir dir;
+  Cache cache(dir / "cache");
+  const auto key = key_named("k");
+  auto img = test_image();
+  store_value(cache, key, img);
+  const auto seen = cache.lookup(key);
+  REQUIRE(seen);
+  // The reader's file is damaged in place; then a writer renames a good entry over it. The reader's
+  // load reads the new file by its descriptor, so it succeeds, and the good file stays.
+  flip_last_payload_byte(cache.entry_path(key));
+  store_value(cache, key, img);
+  CHECK(cache.load(test_registry(), *seen, 0)->digest() == img->digest());
+  CHECK(cache.lookup(key));
+}
+
 }  // namespace mf::test
