@@ -94,6 +94,29 @@ struct LocalRunOptions {
 /// Returns the number of rows that did not finish done.
 int run_cohort_local(const Cohort& cohort, const std::vector<int>& rows, const LocalRunOptions& options);
 
+/// Submission to Slurm: a job array (one task per row, `--array=...%K`), each task `exe cohort task DIR`
+/// against the shared cache, and a collect job that runs after it whatever its outcome (afterany).
+struct SlurmOptions {
+  std::filesystem::path exe;  ///< the morphflow executable, on a file system the compute nodes see
+  std::string partition, time, mem;
+  int cpus_per_task = 0;  ///< 0 = the cluster's default
+  int max_parallel = 0;   ///< K in --array=...%K; 0 = no cap
+  std::vector<std::string> sbatch_options;  ///< passed to sbatch verbatim (both jobs), e.g. --account=lab
+};
+struct SlurmSubmission {
+  std::string array_job, collect_job;
+  std::filesystem::path array_script, collect_script;
+};
+/// Row indices as a Slurm array spec: {0, 2, 3, 4, 7} -> "0,2-4,7".
+std::string slurm_array_spec(const std::vector<int>& rows);
+/// The batch scripts (pure, for tests and for people to read in DIR/slurm/).
+std::string slurm_array_script(const Cohort& cohort, const std::vector<int>& rows, const SlurmOptions& options);
+std::string slurm_collect_script(const Cohort& cohort, const SlurmOptions& options);
+/// The array job of this cohort's last submission if squeue still lists it (queued or running), else "".
+std::string active_slurm_job(const std::filesystem::path& dir);
+/// Submits with the cluster's own sbatch (found on PATH; an error saying so if absent).
+SlurmSubmission submit_cohort_slurm(const Cohort& cohort, const std::vector<int>& rows, const SlurmOptions& options);
+
 /// Every scalar of every done subject; failures and missing subjects listed.
 struct CohortTable {
   std::vector<std::string> columns;                              ///< "node.port.name" in first-seen order

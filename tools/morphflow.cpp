@@ -119,6 +119,8 @@ struct CohortArgs {
   std::string graph, manifest, dir;
   int jobs = 1;
   int index = -1;
+  bool slurm = false;
+  mf::SlurmOptions sl;
 };
 
 fs::path self_exe() {
@@ -131,9 +133,27 @@ fs::path self_exe() {
 void on_event(const std::string& line) { std::cout << line << "\n" << std::flush; }
 
 int cohort_run(const mf::Registry& reg, const CohortArgs& a, const Common& c) {
+  // An array of an earlier --slurm submission still queued or running would do its rows a second time.
+  if (const auto job = mf::active_slurm_job(a.dir); !job.empty())
+    throw mf::Error("the cohort's Slurm array job " + job + " is still queued or running",
+                    "wait for it (morphflow cohort status " + a.dir + ") or cancel it (scancel " + job + ")");
   const mf::Cohort cohort = mf::prepare_cohort(reg, a.graph, a.manifest, a.dir, cache_dir_of(c), c.plugins);
   const mf::CohortPlan plan = mf::plan_cohort(reg, cohort);
   std::cout << mf::plan_text(cohort, plan) << std::flush;
+  if (a.slurm) {
+    if (plan.todo.empty()) return 0;
+    mf::SlurmOptions o = a.sl;
+    o.exe = self_exe();
+    std::vector<int> rows = plan.todo;
+    std::sort(rows.begin(), rows.end());
+    const auto sub = mf::submit_cohort_slurm(cohort, rows, o);
+    std::cout << "submitted array job " << sub.array_job << " (" << rows.size() << (rows.size() == 1 ? " task" : " tasks") << ", --array="
+              << mf::slurm_array_spec(rows) << (o.max_parallel > 0 ? "%" + std::to_string(o.max_parallel) : "")
+              << ") and collect job " << sub.collect_job << " (afterany:" << sub.array_job << ")\n"
+              << "scripts: " << sub.array_script.string() << ", " << sub.collect_script.string() << "\n"
+              << "follow with: morphflow cohort status " << cohort.dir.string() << "\n";
+    return 0;
+  }
   std::signal(SIGINT, on_sigint);
   mf::LocalRunOptions opt;
   opt.exe = self_exe();
@@ -252,6 +272,16 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   cohort_run_cmd->add_option("--threads", c.threads, "total thread budget (default: all cores)")->check(CLI::NonNegativeNumber);
   cohort_run_cmd->add_flag("--quiet", c.quiet, "print only the summary");
+  cohort_run_cmd->add_flag("--slurm", ca.slurm, "submit a Slurm job array (one task per subject) and a collect job");
+  cohort_run_cmd->add_option("--partition", ca.sl.partition, "--slurm: sbatch --partition");
+  cohort_run_cmd->add_option("--time", ca.sl.time, "--slurm: sbatch --time per subject, e.g. 1:00:00");
+  cohort_run_cmd->add_option("--mem", ca.sl.mem, "--slurm: sbatch --mem per subject, e.g. 8G");
+  cohort_run_cmd->add_option("--cpus-per-task", ca.sl.cpus_per_task, "--slurm: sbatch --cpus-per-task (the task's thread budget)")
+      ->check(CLI::PositiveNumber);
+  cohort_run_cmd->add_option("--max-parallel", ca.sl.max_parallel, "--slurm: at most K tasks at once (--array=...%K)")
+      ->check(CLI::PositiveNumber);
+  cohort_run_cmd->add_option("--sbatch-option", ca.sl.sbatch_options, "--slurm: extra sbatch option, e.g. --sbatch-option=--account=lab")
+      ->allow_extra_args(false);
   auto* cohort_status_cmd = cohort->add_subcommand("status", "per subject: done, failed (node and log), running, not started");
   cohort_status_cmd->add_option("dir", ca.dir, "cohort folder")->required();
   auto* cohort_collect_cmd = cohort->add_subcommand("collect", "one table (csv, md) of every scalar per subject, failures listed");
