@@ -12,7 +12,7 @@
 namespace mf {
 
 namespace fs = std::filesystem;
-using nlohmann::json;
+using json = nlohmann::ordered_json;  // the reports' order: scalars as the nodes declare them
 
 namespace {
 

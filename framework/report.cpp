@@ -66,6 +66,8 @@ std::string first_sentence(const std::string& doc) {
 }
 
 std::string report_json(const RunReport& report) {
+  // Insertion order, so that scalars and params read back in the order the nodes declare them.
+  using json = nlohmann::ordered_json;
   json j;
   j["graph"] = report.graph_file;
   j["variants"] = report.variants;
@@ -84,6 +86,7 @@ std::string report_json(const RunReport& report) {
     e["type"] = n.type;
     e["version"] = n.version;
     e["status"] = status_name(n.status);
+    e["started"] = n.started;
     e["seconds"] = n.seconds;
     e["key"] = n.key.empty() ? "" : n.key.hex();
     e["variants"] = n.variants;
@@ -91,9 +94,14 @@ std::string report_json(const RunReport& report) {
     for (const auto& num : n.numbers) e["scalars"][num.name] = {{"value", num.value}, {"unit", num.unit}};
     e["params"] = json::object();
     for (const auto& [k, v] : n.params) e["params"][k] = v;
+    e["sources"] = json::object();
+    for (const auto& [port, src] : n.sources) e["sources"][port] = src;
     e["outputs"] = json::array();
-    for (std::size_t k = 0; k < n.outputs.size(); ++k)
-      e["outputs"].push_back({{"digest", n.outputs[k].hex()}, {"summary", k < n.summaries.size() ? n.summaries[k] : ""}});
+    for (std::size_t k = 0; k < n.output_names.size() || k < n.outputs.size(); ++k) {
+      json o{{"digest", k < n.outputs.size() ? n.outputs[k].hex() : ""}, {"summary", k < n.summaries.size() ? n.summaries[k] : ""}};
+      if (k < n.output_names.size()) o["name"] = n.output_names[k], o["type"] = n.output_types[k];
+      e["outputs"].push_back(o);
+    }
     if (!n.error.empty()) e["error"] = n.error;
     if (!n.help.empty()) e["help"] = n.help;
     if (!n.note.empty()) e["note"] = n.note;
@@ -103,11 +111,81 @@ std::string report_json(const RunReport& report) {
   }
   j["outputs"] = json::array();
   for (const auto& o : report.outputs) {
-    json e{{"name", o.name}, {"variant", o.variant}, {"path", o.path}, {"status", o.status}, {"warnings", o.warnings}};
+    json e{{"name", o.name}, {"variant", o.variant}, {"path", o.path}, {"status", o.status}, {"warnings", o.warnings},
+           {"digest", o.digest.empty() ? "" : o.digest.hex()}};
     if (!o.error.empty()) e["error"] = o.error;
     j["outputs"].push_back(e);
   }
   return j.dump(2) + "\n";
+}
+
+RunReport read_report(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  if (!in) throw Error("cannot read report " + path.string(), "pass the JSON written by `morphflow run --report`");
+  using json = nlohmann::ordered_json;  // the file's order (report_json writes the nodes' order)
+  RunReport r;
+  try {
+    const auto j = json::parse(in);
+    r.graph_file = j.value("graph", "");
+    r.variants = j.value("variants", std::vector<std::string>{"base"});
+    r.better = j.value("better", std::map<std::string, std::string>{});
+    r.total_seconds = j.value("total_seconds", 0.0);
+    r.peak_memory_bytes = j.value("peak_memory_bytes", std::uint64_t{0});
+    r.cancelled = j.value("cancelled", false);
+    r.warnings = j.value("warnings", std::vector<std::string>{});
+    for (const auto& i : j.value("inputs", json::array()))
+      r.inputs.push_back({i.value("name", ""), i.value("path", ""), i.value("warnings", std::vector<std::string>{})});
+    static const std::map<std::string, NodeStatus> kStatus{{"pending", NodeStatus::Pending}, {"ran", NodeStatus::Ran},
+                                                           {"cached", NodeStatus::Cached}, {"failed", NodeStatus::Failed},
+                                                           {"skipped", NodeStatus::Skipped}};
+    for (const auto& e : j.at("nodes")) {
+      NodeRecord n;
+      n.id = e.at("id").get<std::string>();
+      n.type = e.value("type", "");
+      n.version = e.value("version", 0);
+      n.variants = e.value("variants", std::vector<std::string>{});
+      auto st = kStatus.find(e.value("status", "pending"));
+      n.status = st == kStatus.end() ? NodeStatus::Pending : st->second;
+      n.started = e.value("started", 0.0);
+      n.seconds = e.value("seconds", 0.0);
+      if (const auto key = e.value("key", ""); !key.empty()) n.key = Digest::from_hex(key);
+      n.error = e.value("error", "");
+      n.help = e.value("help", "");
+      n.note = e.value("note", "");
+      n.warnings = e.value("warnings", std::vector<std::string>{});
+      const json scalars = e.value("scalars", json::object());
+      for (auto it = scalars.begin(); it != scalars.end(); ++it)
+        n.numbers.push_back({it.key(), it.value().at("value").is_number() ? it.value().at("value").get<double>() : std::nan(""),
+                             it.value().value("unit", "")});
+      const json params = e.value("params", json::object());
+      for (auto it = params.begin(); it != params.end(); ++it) n.params.push_back({it.key(), it.value().get<std::string>()});
+      const json sources = e.value("sources", json::object());
+      for (auto it = sources.begin(); it != sources.end(); ++it) n.sources.push_back({it.key(), it.value().get<std::string>()});
+      for (const auto& o : e.value("outputs", json::array())) {
+        const auto d = o.value("digest", "");
+        n.outputs.push_back(d.empty() ? Digest{} : Digest::from_hex(d));
+        n.summaries.push_back(o.value("summary", ""));
+        n.output_names.push_back(o.value("name", ""));
+        n.output_types.push_back(o.value("type", ""));
+      }
+      r.nodes.push_back(std::move(n));
+    }
+    for (const auto& o : j.value("outputs", json::array())) {
+      OutputRecord rec;
+      rec.name = o.value("name", "");
+      rec.variant = o.value("variant", "");
+      rec.path = o.value("path", "");
+      rec.status = o.value("status", "");
+      rec.error = o.value("error", "");
+      rec.warnings = o.value("warnings", std::vector<std::string>{});
+      if (const auto d = o.value("digest", ""); !d.empty()) rec.digest = Digest::from_hex(d);
+      r.outputs.push_back(rec);
+    }
+  } catch (const std::exception& e) {
+    throw Error("report " + path.string() + " is not a morphflow run report: " + e.what(),
+                "pass the JSON written by `morphflow run --report`");
+  }
+  return r;
 }
 
 std::map<std::string, std::string> read_report_statuses(const std::filesystem::path& path) {

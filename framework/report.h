@@ -12,6 +12,8 @@ namespace mf {
 
 /// One entry per node (id, type, status, seconds, key, scalars, variants, error), totals, peak memory.
 std::string report_json(const RunReport& report);
+/// Reads a report written by report_json back (what `morphflow report` renders).
+RunReport read_report(const std::filesystem::path& path);
 /// Reads a report written by report_json: node id -> status, and "id@variant" -> status for each variant
 /// an instance belongs to (for `dot --report`).
 std::map<std::string, std::string> read_report_statuses(const std::filesystem::path& path);

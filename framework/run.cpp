@@ -119,6 +119,17 @@ class Executor {
       r.type = inst.type->id;
       r.version = inst.type->version;
       r.variants = inst.variants;
+      for (std::size_t p = 0; p < inst.inputs.size(); ++p) {
+        const auto& src = inst.inputs[p];
+        if (src.kind == Source::Kind::GraphInput) r.sources.push_back({inst.type->inputs[p].name, pipe.inputs[src.index].name});
+        else if (src.kind == Source::Kind::NodeOutput)
+          r.sources.push_back({inst.type->inputs[p].name, pipe.nodes[src.index].id + "." +
+                                                              pipe.nodes[src.index].type->outputs[src.port].name});
+      }
+      for (const auto& o : inst.type->outputs) {
+        r.output_names.push_back(o.name);
+        r.output_types.push_back(o.type);
+      }
     }
     for (auto& s : inputs_) s = std::make_unique<Slot>();
     for (const auto& inst : pipe.nodes) {
@@ -149,6 +160,7 @@ class Executor {
 
   RunReport run() {
     const auto t0 = Clock::now();
+    t0_ = t0;
     int threads = opt_.threads > 0 ? opt_.threads : tbb::info::default_concurrency();
     tbb::global_control budget(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(threads));
     threads_ = threads;
@@ -393,6 +405,7 @@ class Executor {
     auto& r = records_[i];
     const auto& inst = pipe_.nodes[i];
     const auto t0 = Clock::now();
+    r.started = std::chrono::duration<double>(t0 - t0_).count();
     for (int p : predecessors(i)) {
       auto st = status_of(p);
       if (st == NodeStatus::Failed || st == NodeStatus::Skipped) {
@@ -497,6 +510,7 @@ class Executor {
   std::set<int> recovered_;  ///< instances recomputed after a corrupt entry (guarded by recover_mutex_)
   tbb::task_group group_;
   int threads_ = 1;
+  Clock::time_point t0_;
 };
 
 }  // namespace

@@ -20,11 +20,14 @@ struct NodeRecord {
   int version = 0;
   std::vector<std::string> variants;
   NodeStatus status = NodeStatus::Pending;
+  double started = 0;  ///< seconds from the start of the run to when this node was taken up
   double seconds = 0;
   Digest key;
   std::string error, help, note;
   std::vector<std::pair<std::string, std::string>> params;  ///< name -> canonical text (bound ones resolved)
   std::vector<std::pair<std::string, Digest>> inputs;       ///< port -> digest (connected ports only)
+  std::vector<std::pair<std::string, std::string>> sources;  ///< port -> "node.port" or the graph input's name
+  std::vector<std::string> output_names, output_types;       ///< by output port
   std::vector<Digest> outputs;
   std::vector<std::string> summaries;  ///< one line per output, e.g. "image 64x64x64 @ 2x2x2 mm, range [0, 152]"
   std::vector<NamedNumber> numbers;  ///< "port.name" -> value, from outputs that expose numbers

@@ -33,6 +33,13 @@ if(TARGET test_cohort)
   add_dependencies(test_cohort morphflow)
   target_compile_definitions(test_cohort PRIVATE MF_MORPHFLOW_EXE="$<TARGET_FILE:morphflow>")
 endif()
+# The HTML report with the built-in previewers (tools/previews.cpp); zlib only to decode PNGs in checks.
+find_package(ZLIB REQUIRED)
+mf_test_dir(test_tools tools mf_previews ZLIB::ZLIB)
+if(TARGET test_tools)
+  add_dependencies(test_tools morphflow)
+  target_compile_definitions(test_tools PRIVATE MF_MORPHFLOW_EXE="$<TARGET_FILE:morphflow>")
+endif()
 # TBB: the determinism test sets the thread count itself (the framework keeps TBB private).
 mf_test_dir(test_denoise denoise mf_nodes TBB::tbb)
 mf_test_dir(test_io io mf_nodes)

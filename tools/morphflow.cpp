@@ -11,6 +11,7 @@
 #include "framework/cache.h"
 #include "framework/cohort.h"
 #include "framework/graph.h"
+#include "framework/html_report.h"
 #include "framework/memory_limit.h"
 #include "framework/plugin.h"
 #include "framework/progress.h"
@@ -20,6 +21,7 @@
 #include "nodes/demo/demo.h"
 #include "nodes/io/convert.h"
 #include "nodes/register_all.h"
+#include "tools/previews.h"
 
 namespace fs = std::filesystem;
 
@@ -38,6 +40,7 @@ struct Common {
   std::vector<std::string> sets, inputs, outputs, sweeps;
   std::string report;
   std::string compare;
+  std::string html;
   int threads = 0;
   bool keep_going = false;
   bool quiet = false;
@@ -79,6 +82,28 @@ int print_error(const mf::Error& e) {
 
 fs::path cache_dir_of(const Common& c) { return c.cache_dir.empty() ? mf::default_cache_dir() : fs::path(c.cache_dir); }
 
+void write_html(const mf::Registry& reg, const mf::RunReport& report, const mf::Cache& cache, const fs::path& path) {
+  const mf::Previews previews = mf::builtin_previews();
+  mf::HtmlOptions o;
+  o.registry = &reg;
+  o.cache = &cache;
+  o.previews = &previews;
+  mf::write_text_file(path, mf::report_html(report, o));
+}
+
+// The cohort page, and each done subject's own page beside its report.json (the cohort page links them).
+void write_cohort_html(const mf::Registry& reg, const mf::Cohort& cohort, const mf::CohortTable& table, const fs::path& path) {
+  const mf::Previews previews = mf::builtin_previews();
+  mf::Cache cache(cohort.cache);
+  mf::HtmlOptions o;
+  o.registry = &reg;
+  o.cache = &cache;
+  o.previews = &previews;
+  for (const auto& id : table.ids)
+    mf::write_text_file(cohort.dir / id / "report.html", mf::report_html(mf::read_report(cohort.dir / id / "report.json"), o));
+  mf::write_text_file(path, mf::cohort_html(cohort, table, o));
+}
+
 int run_graph(const mf::Registry& reg, const fs::path& graph, const Common& c) {
   mf::Pipeline pipe = mf::load_pipeline(reg, graph, overrides_of(c));
   mf::Cache cache(cache_dir_of(c));
@@ -94,6 +119,7 @@ int run_graph(const mf::Registry& reg, const fs::path& graph, const Common& c) {
   std::signal(SIGINT, SIG_DFL);
   if (!c.quiet) std::cout << mf::report_table(report);
   if (!c.report.empty()) mf::write_text_file(c.report, mf::report_json(report));
+  if (!c.html.empty()) write_html(reg, report, cache, c.html);
   if (pipe.variants.size() > 1) {
     fs::path prefix = !c.compare.empty() ? fs::path(c.compare)
                       : !c.report.empty() ? fs::path(c.report).replace_extension("").concat(".comparison")
@@ -214,6 +240,7 @@ int main(int argc, char** argv) {
   run->add_option("graph", graph, "graph YAML file")->required();
   add_overrides(run, c);
   run->add_option("--report", c.report, "write the JSON run report here");
+  run->add_option("--html", c.html, "write the HTML report here (one self-contained file)");
   run->add_option("--compare", c.compare, "prefix of the variant comparison tables (.csv and .md)");
   run->add_option("--threads", c.threads, "thread budget (default: all cores)")->check(CLI::NonNegativeNumber);
   run->add_flag("--keep-going", c.keep_going, "let independent branches finish after a node fails");
@@ -286,6 +313,11 @@ int main(int argc, char** argv) {
   cohort_status_cmd->add_option("dir", ca.dir, "cohort folder")->required();
   auto* cohort_collect_cmd = cohort->add_subcommand("collect", "one table (csv, md) of every scalar per subject, failures listed");
   cohort_collect_cmd->add_option("dir", ca.dir, "cohort folder")->required();
+  cohort_collect_cmd->add_option("--html", c.html, "also write the cohort's HTML page here (and DIR/<id>/report.html)");
+  std::string report_in, report_out;
+  auto* report_cmd = app.add_subcommand("report", "render a run report (JSON) as one self-contained HTML page");
+  report_cmd->add_option("report", report_in, "the JSON of `morphflow run --report`")->required();
+  report_cmd->add_option("-o,--output", report_out, "the HTML file to write")->required();
   auto* cohort_task_cmd = cohort->add_subcommand("task", "run one row (what local workers and Slurm array tasks call)");
   cohort_task_cmd->group("");  // internal
   cohort_task_cmd->add_option("dir", ca.dir, "cohort folder")->required();
@@ -304,6 +336,12 @@ int main(int argc, char** argv) {
     load_registry(reg, c);
     if (*run) return run_graph(reg, graph, c);
     if (*cohort_run_cmd) return cohort_run(reg, ca, c);
+    if (*report_cmd) {
+      mf::Cache cache(cache_dir_of(c));
+      write_html(reg, mf::read_report(report_in), cache, report_out);
+      std::cout << "wrote " << report_out << "\n";
+      return 0;
+    }
     if (*cohort_task_cmd) return cohort_task(reg, ca, c);
     if (*cohort_status_cmd) {
       const auto st = mf::cohort_status(mf::load_cohort(ca.dir));
@@ -315,6 +353,10 @@ int main(int argc, char** argv) {
       const auto table = mf::collect_cohort(co);
       std::cout << mf::write_cohort_tables(co, table) << "tables: " << (co.dir / "cohort.csv").string() << ", "
                 << (co.dir / "cohort_summary.csv").string() << ", " << (co.dir / "cohort.md").string() << "\n";
+      if (!c.html.empty()) {
+        write_cohort_html(reg, co, table, c.html);
+        std::cout << "html: " << c.html << "\n";
+      }
       return table.failures.empty() ? 0 : 1;
     }
     if (*demo) {
