@@ -86,7 +86,7 @@ int run_cohort_subject(const Registry& registry, const std::filesystem::path& di
 /// T = threads / jobs (at least 1). One failing child never stops the others.
 struct LocalRunOptions {
   std::filesystem::path exe;  ///< the morphflow executable
-  int jobs = 1;
+  int jobs = 0;     ///< 0 = one per thread of the budget
   int threads = 0;  ///< total budget; 0 = all cores
   const std::atomic<bool>* cancel = nullptr;  ///< stop starting rows (running ones get the terminal's signal)
   std::function<void(const std::string&)> on_event;  ///< "s1 started", "s1 done in 3.2 s", "s3 failed: ..."

@@ -49,7 +49,10 @@ pid_t spawn_task(const LocalRunOptions& opt, const Cohort& cohort, int row, int 
 
 int run_cohort_local(const Cohort& cohort, const std::vector<int>& rows, const LocalRunOptions& opt) {
   const int budget = opt.threads > 0 ? opt.threads : std::max(1u, std::thread::hardware_concurrency());
-  const int jobs = std::max(1, std::min<int>(opt.jobs, static_cast<int>(rows.size())));
+  // Default: one subject per thread of the budget (subjects in parallel beat one subject's nodes in
+  // parallel: docs/cohorts.md); with fewer subjects than threads each gets a larger share.
+  const int wanted = opt.jobs > 0 ? opt.jobs : budget;
+  const int jobs = std::max(1, std::min<int>(wanted, static_cast<int>(rows.size())));
   const int threads = std::max(1, budget / jobs);
   auto say = [&](const std::string& s) {
     if (opt.on_event) opt.on_event(s);

@@ -143,7 +143,7 @@ int run_graph(const mf::Registry& reg, const fs::path& graph, const Common& c) {
 
 struct CohortArgs {
   std::string graph, manifest, dir;
-  int jobs = 1;
+  int jobs = 0;  // 0 = one per core of the thread budget (measured: docs/cohorts.md)
   int index = -1;
   bool slurm = false;
   mf::SlurmOptions sl;
@@ -295,7 +295,7 @@ int main(int argc, char** argv) {
   cohort_run_cmd->add_option("graph", ca.graph, "graph YAML file")->required();
   cohort_run_cmd->add_option("manifest", ca.manifest, "CSV: id, one column per graph input, optional set:NODE.PARAM")->required();
   cohort_run_cmd->add_option("--out", ca.dir, "cohort folder: DIR/<id>/ per subject, tables in DIR")->required();
-  cohort_run_cmd->add_option("--jobs", ca.jobs, "subjects run at once (the thread budget is split between them)")
+  cohort_run_cmd->add_option("--jobs", ca.jobs, "subjects run at once, the thread budget split between them (default: one per core)")
       ->check(CLI::PositiveNumber);
   cohort_run_cmd->add_option("--threads", c.threads, "total thread budget (default: all cores)")->check(CLI::NonNegativeNumber);
   cohort_run_cmd->add_flag("--quiet", c.quiet, "print only the summary");
