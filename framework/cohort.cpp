@@ -1,6 +1,7 @@
 // Cohort layout (DIR/cohort.json, DIR/<id>/), subject status, rerun planning, and one subject's run.
 #include "framework/cohort.h"
 
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <csignal>
@@ -236,7 +237,10 @@ CohortPlan plan_cohort(const Registry& registry, const Cohort& cohort) {
 std::string plan_text(const Cohort& cohort, const CohortPlan& plan) {
   std::ostringstream o;
   o << cohort.rows.size() << " subjects: " << plan.todo.size() << " to run";
-  if (!plan.todo.empty() && plan.todo.size() < cohort.rows.size()) {
+  const bool same = std::all_of(plan.reasons.begin(), plan.reasons.end(), [&](const std::string& r) { return r == plan.reasons.front(); });
+  if (!plan.todo.empty() && plan.todo.size() == cohort.rows.size() && same) {
+    if (plan.reasons.front() != "not started") o << " (all: " << plan.reasons.front() << ")";
+  } else if (!plan.todo.empty()) {
     o << " (";
     for (std::size_t k = 0; k < plan.todo.size(); ++k) {
       if (k == 8) {

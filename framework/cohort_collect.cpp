@@ -1,12 +1,13 @@
 // `cohort collect`: every scalar of every done subject in one table, with n/mean/sd/min/max, and the
 // subjects that failed or have not finished listed with their failing node and log.
+#include "framework/cohort.h"
+
 #include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
 
-#include "framework/cohort.h"
 #include "framework/report.h"
 
 namespace mf {

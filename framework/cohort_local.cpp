@@ -1,6 +1,8 @@
 // Local cohort execution: one child process per row (`morphflow cohort task`), at most `jobs` at once.
 // Processes, not threads: a subject that crashes or runs out of memory takes only itself down, and a
 // local run does exactly what a Slurm array task does.
+#include "framework/cohort.h"
+
 #include <cerrno>
 #include <csignal>
 #include <cstring>
@@ -11,7 +13,6 @@
 #include <thread>
 #include <unistd.h>
 
-#include "framework/cohort.h"
 #include "framework/error.h"
 
 extern char** environ;
@@ -64,8 +65,13 @@ int run_cohort_local(const Cohort& cohort, const std::vector<int>& rows, const L
     const bool cancelled = opt.cancel && opt.cancel->load();
     while (!cancelled && next < rows.size() && static_cast<int>(running.size()) < jobs) {
       const int row = rows[next++];
-      running[spawn_task(opt, cohort, row, threads)] = row;
-      say(cohort.rows[row].id + " started");
+      try {
+        running[spawn_task(opt, cohort, row, threads)] = row;
+        say(cohort.rows[row].id + " started");
+      } catch (const std::exception& e) {
+        ++not_done;
+        say(cohort.rows[row].id + " failed: " + e.what());
+      }
     }
     if (cancelled) not_done += static_cast<int>(rows.size() - next), next = rows.size();
     if (running.empty()) break;

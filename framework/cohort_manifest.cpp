@@ -1,10 +1,11 @@
 // The cohort manifest: CSV parsing, and every row checked against the graph before anything runs.
+#include "framework/cohort.h"
+
 #include <algorithm>
 #include <fstream>
 #include <set>
 #include <sstream>
 
-#include "framework/cohort.h"
 #include "framework/graph_expand.h"
 
 namespace mf {

@@ -1,5 +1,7 @@
 // Cohorts on Slurm: a job array of `morphflow cohort task` and a dependent collect job, submitted with
 // the cluster's own sbatch; no daemon of ours. What each task does is run_cohort_subject, as locally.
+#include "framework/cohort.h"
+
 #include <cerrno>
 #include <cstdlib>
 #include <cstring>
@@ -11,7 +13,6 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include "framework/cohort.h"
 #include "framework/error.h"
 #include "framework/report.h"
 

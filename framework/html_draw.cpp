@@ -1,5 +1,7 @@
 // Drawing for the HTML report: PNG and base64 encoding, the graph (Graphviz or a layered layout) and the
 // timeline as SVG.
+#include "framework/html_report.h"
+
 #include <algorithm>
 #include <array>
 #include <cerrno>
@@ -14,7 +16,6 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include "framework/html_report.h"
 
 extern char** environ;
 

@@ -1,6 +1,11 @@
 // Pictures of the built-in value types for the HTML report: an image's (and a field's magnitude) three
 // orthogonal mid slices, and a mesh's boundary outlines over an image's mid slices.
 #pragma once
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
 #include "framework/html_report.h"
 
 namespace mf {

@@ -128,6 +128,13 @@ TEST_CASE("a set: column gives each subject its own param, and changing one reru
   const auto s1 = subject_statuses(dir / "out", "s1");
   CHECK(s1 == std::map<std::string, std::string>{{"smooth_fixed", "cached"}, {"smooth_moving", "ran"}, {"difference", "ran"},
                                                   {"misfit", "ran"}, {"fixed_stats", "cached"}, {"moving_stats", "cached"}});
+  // The same change for every subject is said once.
+  manifest = four_subjects(dir, ",set:smooth_moving.sigma_mm", {",0.5", ",0.5", ",0.5", ",0.5"});
+  write_phantom(dir / "data/m3.nii.gz", 3);
+  auto all = cohort_run(dir, manifest, 2, "all");
+  CHECK(all.exit_code == 0);
+  CHECK(lines_of(all.out).at(0) ==
+        "4 subjects: 4 to run (all: changed: node 'smooth_moving' is not cached), 0 up to date (cached, not run again)");
 }
 
 TEST_CASE("status says not started for a subject never run and failed for one whose process died", "[cohort][local]") {
