@@ -6,6 +6,7 @@
 #include <chrono>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -158,6 +159,11 @@ std::vector<SubjectStatus> cohort_status(const Cohort& cohort) {
         if (s.host == here && s.pid > 0 && ::kill(s.pid, 0) != 0 && errno == ESRCH) {
           s.state = SubjectState::Failed;
           s.error = "the process (pid " + std::to_string(s.pid) + ") ended without finishing; see the log";
+        } else if (const auto job = j.value("slurm_job", ""); !job.empty() && !slurm_job_active(job)) {
+          // On another host: Slurm knows whether the task still runs (cancelled, out of time or memory).
+          s.state = SubjectState::Failed;
+          s.error = "its Slurm job " + job + " ended without finishing (cancelled, out of time or memory?); see the log and " +
+                    (cohort.dir / "slurm").string();
         }
       }
     }
@@ -268,6 +274,7 @@ int run_cohort_subject(const Registry& registry, const fs::path& dir, int index,
   const auto t0 = std::chrono::steady_clock::now();
   json status{{"state", "running"}, {"host", host_name()}, {"pid", static_cast<int>(::getpid())},
               {"started", std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count()}};
+  if (const char* job = std::getenv("SLURM_JOB_ID")) status["slurm_job"] = job;  // this task's own job id
   write_status(sub, status);
   std::FILE* log = std::fopen((sub / "log.txt").c_str(), "w");
   if (!log) throw Error("cannot write " + (sub / "log.txt").string(), "check that the cohort folder is writable");

@@ -112,6 +112,9 @@ std::string slurm_array_spec(const std::vector<int>& rows);
 /// The batch scripts (pure, for tests and for people to read in DIR/slurm/).
 std::string slurm_array_script(const Cohort& cohort, const std::vector<int>& rows, const SlurmOptions& options);
 std::string slurm_collect_script(const Cohort& cohort, const SlurmOptions& options);
+/// False when squeue says the job has ended (or is unknown to it); true while it is listed, or when
+/// squeue is absent or does not answer (nothing known).
+bool slurm_job_active(const std::string& job);
 /// The array job of this cohort's last submission if squeue still lists it (queued or running), else "".
 std::string active_slurm_job(const std::filesystem::path& dir);
 /// Submits with the cluster's own sbatch (found on PATH; an error saying so if absent).

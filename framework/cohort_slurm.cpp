@@ -147,6 +147,14 @@ std::string slurm_collect_script(const Cohort& cohort, const SlurmOptions& o) {
   return s.str();
 }
 
+bool slurm_job_active(const std::string& job) {
+  const std::string squeue = find_on_path("squeue");
+  if (squeue.empty() || job.empty()) return true;
+  const auto q = run_capture({squeue, "-h", "-j", job, "-o", "%i"}, fs::temp_directory_path());
+  if (q.exit_code == 0) return !trim(q.out).empty();
+  return q.err.find("Invalid job id") == std::string::npos;  // purged: ended long ago; else no answer
+}
+
 std::string active_slurm_job(const fs::path& cohort_dir) {
   const fs::path dir = fs::absolute(cohort_dir) / "slurm";
   std::ifstream in(dir / "submission.json");

@@ -158,6 +158,20 @@ TEST_CASE("a cohort through Slurm: three subjects succeed, the broken one is rep
   CHECK(lines_of(read_file(out / "cohort.csv")).size() == 4);
   CHECK(read_file(out / "cohort.md").find("- s3: failed at node 'difference' (image.arith)") != std::string::npos);
 
+  // The task recorded its own Slurm job; one left "running" on another host after its job ended is failed.
+  auto s4 = read_json(out / "s4/status.json");
+  REQUIRE(s4.contains("slurm_job"));
+  s4["state"] = "running";
+  s4["host"] = "another-host";
+  write_file(out / "s4/status.json", s4.dump());
+  ::setenv("SLURM_CONF", local_slurm().env().substr(11).c_str(), 1);
+  const auto gone = cohort_status(load_cohort(out));
+  ::unsetenv("SLURM_CONF");
+  CHECK(gone[3].state == SubjectState::Failed);
+  CHECK(gone[3].error.rfind("its Slurm job " + s4["slurm_job"].get<std::string>() + " ended without finishing", 0) == 0);
+  s4["state"] = "done";
+  write_file(out / "s4/status.json", s4.dump());
+
   write_phantom(dir / "data/m3.nii.gz", 3);
   auto second = run_morphflow(dir, run, {local_slurm().env()}, "resubmit");
   INFO(second.out << second.err);
