@@ -2,6 +2,7 @@
 #include "framework/cohort.h"
 
 #include <algorithm>
+#include <cctype>
 #include <fstream>
 #include <set>
 #include <sstream>

@@ -2,6 +2,7 @@
 // the cluster's own sbatch; no daemon of ours. What each task does is run_cohort_subject, as locally.
 #include "framework/cohort.h"
 
+#include <cctype>
 #include <cerrno>
 #include <cstdlib>
 #include <cstring>

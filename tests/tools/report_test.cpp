@@ -100,7 +100,8 @@ TEST_CASE("a mesh's boundary cut by each mid plane is drawn over the image slice
     for (int j = 0; j < 2; ++j)
       for (int i = 0; i < 2; ++i) m.points.push_back({5.0 + 10 * i, 5.0 + 10 * j, 5.0 + 10 * k});
   m.add_cell(CellType::Hexahedron, {0, 1, 3, 2, 4, 5, 7, 6});
-  const auto& draw = builtin_previews().overlays.at({"image", "mesh"});
+  const Previews previews = builtin_previews();
+  const auto& draw = previews.overlays.at({"image", "mesh"});
   const auto pics = draw(*img, m);
   REQUIRE(pics.size() == 3);
   for (const auto& p : pics) {
