@@ -159,6 +159,11 @@ fs::path self_exe() {
 void on_event(const std::string& line) { std::cout << line << "\n" << std::flush; }
 
 int cohort_run(const mf::Registry& reg, const CohortArgs& a, const Common& c) {
+  const auto& sl = a.sl;
+  if (!a.slurm && (!sl.partition.empty() || !sl.time.empty() || !sl.mem.empty() || sl.cpus_per_task > 0 || sl.max_parallel > 0 ||
+                   !sl.sbatch_options.empty()))
+    throw mf::Error("--partition, --time, --mem, --cpus-per-task, --max-parallel and --sbatch-option are for --slurm",
+                    "add --slurm to submit to the cluster, or drop them to run on this machine (--jobs, --threads)");
   // An array of an earlier --slurm submission still queued or running would do its rows a second time.
   if (const auto job = mf::active_slurm_job(a.dir); !job.empty())
     throw mf::Error("the cohort's Slurm array job " + job + " is still queued or running",

@@ -161,6 +161,17 @@ TEST_CASE("status says not started for a subject never run and failed for one wh
   CHECK(r.exit_code == 0);
 }
 
+TEST_CASE("Slurm options without --slurm are refused before anything runs", "[cohort][local]") {
+  TempDir dir;
+  const auto manifest = four_subjects(dir);
+  auto r = run_morphflow(dir, {"cohort", "run", demo_graph().string(), manifest.string(), "--out", (dir / "out").string(), "--cache",
+                               (dir / "cache").string(), "--partition", "short"});
+  CHECK(r.exit_code == 1);
+  CHECK(r.err == "error: --partition, --time, --mem, --cpus-per-task, --max-parallel and --sbatch-option are for --slurm\n"
+                 "help: add --slurm to submit to the cluster, or drop them to run on this machine (--jobs, --threads)\n");
+  CHECK_FALSE(fs::exists(dir / "out"));
+}
+
 TEST_CASE("collect computes n, mean, sample sd, min and max per scalar", "[cohort][collect]") {
   CohortTable t;
   t.columns = {"a.x", "a.y"};
