@@ -148,6 +148,7 @@ std::vector<SubjectStatus> cohort_status(const Cohort& cohort) {
       s.host = j.value("host", "");
       s.pid = j.value("pid", 0);
       s.seconds = j.value("seconds", 0.0);
+      s.started = j.value("started", 0.0);
       s.failed_node = j.value("failed_node", "");
       s.failed_type = j.value("failed_type", "");
       s.error = j.value("error", "");

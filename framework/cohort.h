@@ -57,6 +57,7 @@ struct SubjectStatus {
   std::string failed_node, failed_type, error;  ///< for a failed subject (node empty: it failed to load)
   std::string host;
   int pid = 0;
+  double started = 0;  ///< seconds since the epoch (a task's own clock)
   double seconds = 0;
   std::filesystem::path log;
 };

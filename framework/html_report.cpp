@@ -37,7 +37,7 @@ std::string status_span(const std::string& status) {
   return "<span class=\"status " + status + "\">" + status + "</span>";
 }
 
-std::string picture_html(const Picture& p, int max_side) {
+std::string picture_html(const Picture& p, int max_side, bool caption = true) {
   const double shown_h = p.height * p.aspect;
   const double scale = max_side / std::max<double>(p.width, shown_h);
   const int w = std::max(1, static_cast<int>(std::lround(p.width * scale))), h = std::max(1, static_cast<int>(std::lround(shown_h * scale)));
@@ -50,7 +50,10 @@ std::string picture_html(const Picture& p, int max_side) {
     for (const auto& [x, y] : line) s << x << "," << y << " ";
     s << "\"/>";
   }
-  s << "</svg><figcaption>" << html_escape(p.caption) << "</figcaption></figure>";
+  s << "</svg>";
+  if (caption) s << "<figcaption>" << html_escape(p.caption) << "</figcaption>";
+  else s << "<title>" << html_escape(p.caption) << "</title>";
+  s << "</figure>";
   return s.str();
 }
 
@@ -381,18 +384,21 @@ std::string cohort_html(const Cohort& cohort, const CohortTable& t, const HtmlOp
     if (fs::exists(page)) s << "<a href=\"" << html_escape(id) << "/report.html\">" << html_escape(id) << "</a>";
     else s << html_escape(id);
     s << "</td><td>";
-    // The thumbnail: the first picture of the first previewable output of the subject's run.
+    // The thumbnail: the first picture of the first graph output that has one (else of any node output).
     try {
       const RunReport r = read_report(cohort.dir / id / "report.json");
-      bool drawn = false;
-      for (const auto& n : r.nodes) {
-        for (std::size_t p = 0; p < n.output_types.size() && !drawn; ++p)
-          if (auto pics = pictures_of(n, p, o); !pics.empty()) {
-            s << picture_html(pics.front(), 96);
-            drawn = true;
-          }
-        if (drawn) break;
-      }
+      std::vector<std::pair<const NodeRecord*, std::size_t>> candidates;
+      for (const auto& out : r.outputs)
+        for (const auto& n : r.nodes)
+          for (std::size_t p = 0; p < n.outputs.size(); ++p)
+            if (!out.digest.empty() && n.outputs[p] == out.digest) candidates.push_back({&n, p});
+      for (const auto& n : r.nodes)
+        for (std::size_t p = 0; p < n.output_types.size(); ++p) candidates.push_back({&n, p});
+      for (const auto& [n, p] : candidates)
+        if (auto pics = pictures_of(*n, p, o); !pics.empty()) {
+          s << picture_html(pics.front(), 96, false);
+          break;
+        }
     } catch (const std::exception&) {
     }
     s << "</td>";
@@ -424,6 +430,24 @@ std::string cohort_html(const Cohort& cohort, const CohortTable& t, const HtmlOp
     s << "</tr>\n";
   }
   s << "</table></div>\n";
+  // When each subject ran (its task's start and length; several hosts' clocks are taken as they are).
+  RunReport runs;
+  double first = 0;
+  for (const auto& st : cohort_status(cohort))
+    if (st.state == SubjectState::Done || st.state == SubjectState::Failed)
+      if (st.started > 0 && (first == 0 || st.started < first)) first = st.started;
+  for (const auto& st : cohort_status(cohort)) {
+    if ((st.state != SubjectState::Done && st.state != SubjectState::Failed) || st.started <= 0) continue;
+    NodeRecord n;
+    n.id = st.id;
+    n.type = "subject";
+    n.status = st.state == SubjectState::Done ? NodeStatus::Ran : NodeStatus::Failed;
+    n.started = st.started - first;
+    n.seconds = st.seconds;
+    runs.total_seconds = std::max(runs.total_seconds, n.started + n.seconds);
+    runs.nodes.push_back(n);
+  }
+  if (!runs.nodes.empty()) s << "<h2>Timeline</h2>\n<div>" << timeline_svg(runs) << "</div>\n";
   if (!t.failures.empty()) {
     s << "<h2>Not done</h2>\n<ul>\n";
     for (const auto& f : t.failures) {

@@ -284,6 +284,9 @@ TEST_CASE("cohort collect --html writes one row per subject with a thumbnail and
   CHECK(h.find("<a href=\"s1/report.html\">s1</a>") != std::string::npos);
   CHECK(count_of(h, "<tr class=\"stat\">") == 4);
   CHECK(h.find("<li class=\"failure\"><b>s3</b>") != std::string::npos);
+  // A timeline of the subjects: three done, one failed.
+  CHECK(count_of(h, "<g class=\"bar ran\">") == 3);
+  CHECK(count_of(h, "<g class=\"bar failed\">") == 1);
   CHECK(fs::exists(dir / "out/s1/report.html"));
   CHECK_FALSE(fs::exists(dir / "out/s3/report.html"));
 }
