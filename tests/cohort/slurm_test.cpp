@@ -136,7 +136,7 @@ TEST_CASE("a cohort through Slurm: three subjects succeed, the broken one is rep
   const auto out = dir / "out";
   const std::vector<std::string> run{"cohort", "run", demo_graph().string(), manifest.string(), "--out", out.string(),
                                      "--cache", (dir / "cache").string(), "--slurm", "--max-parallel", "2",
-                                     "--cpus-per-task", "1", "--time", "10", "--mem", "200M",
+                                     "--cpus-per-task", "1", "--time", "10", "--mem", "200M", "--partition", "debug",
                                      "--sbatch-option=--job-name=mf-test"};
   auto first = run_morphflow(dir, run, {local_slurm().env()}, "submit");
   INFO(first.out << first.err);
@@ -146,6 +146,26 @@ TEST_CASE("a cohort through Slurm: three subjects succeed, the broken one is rep
   const auto jobs = submitted_jobs(first.out);
   REQUIRE(jobs.size() == 2);
   REQUIRE(wait_for_jobs(dir, jobs));
+  // What Slurm made of the options (the finished jobs stay listed for MinJobAge).
+  wait_exit(spawn({"/usr/bin/scontrol", "show", "job", jobs[0]}, dir / "array.job", dir / "array.err", {local_slurm().env()}));
+  const auto array = read_file(dir / "array.job");
+  CHECK(array.find("JobName=mf-test") != std::string::npos);  // --sbatch-option wins over the script's name
+  CHECK(array.find("Partition=debug") != std::string::npos);
+  CHECK(array.find("TimeLimit=00:10:00") != std::string::npos);
+  CHECK(array.find("ArrayTaskThrottle=2") != std::string::npos);
+  CHECK(array.find("MinMemoryNode=200M") != std::string::npos);
+  // afterany: the collect job started once the last array task had ended (ISO times compare as text).
+  wait_exit(spawn({"/usr/bin/scontrol", "show", "job", jobs[1]}, dir / "collect.job", dir / "collect.err", {local_slurm().env()}));
+  const auto times = [](const std::string& text, const std::string& key) {
+    std::vector<std::string> out;
+    for (auto at = text.find(key); at != std::string::npos; at = text.find(key, at + 1)) out.push_back(text.substr(at + key.size(), 19));
+    return out;
+  };
+  const auto ends = times(array, " EndTime=");
+  const auto starts = times(read_file(dir / "collect.job"), " StartTime=");
+  REQUIRE(ends.size() == 4);
+  REQUIRE(starts.size() == 1);
+  CHECK(starts[0] >= *std::max_element(ends.begin(), ends.end()));
 
   const auto statuses = cohort_status(load_cohort(out));
   CHECK(statuses[0].state == SubjectState::Done);
