@@ -351,6 +351,8 @@ int main(int argc, char** argv) {
     if (*cohort_status_cmd) {
       const auto st = mf::cohort_status(mf::load_cohort(ca.dir));
       std::cout << mf::status_text(st);
+      if (const auto job = mf::active_slurm_job(ca.dir); !job.empty())
+        std::cout << "Slurm array job " << job << " is queued or running (squeue -j " << job << "); not started = queued\n";
       return std::all_of(st.begin(), st.end(), [](const mf::SubjectStatus& s) { return s.state == mf::SubjectState::Done; }) ? 0 : 1;
     }
     if (*cohort_collect_cmd) {
