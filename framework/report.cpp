@@ -1,6 +1,9 @@
 #include "framework/report.h"
 
+#include <algorithm>
 #include <cctype>
+#include <cmath>
+#include <optional>
 #include <fstream>
 #include <iomanip>
 #include <map>
@@ -15,20 +18,6 @@ using nlohmann::json;
 namespace {
 
 std::string number_text(double v) { return param_text(v); }
-
-// Numbers of each variant: variant -> column -> value.
-std::pair<std::vector<std::string>, std::map<std::string, std::map<std::string, double>>> comparison(const RunReport& report) {
-  std::vector<std::string> columns;
-  std::set<std::string> seen;
-  std::map<std::string, std::map<std::string, double>> rows;
-  for (const auto& n : report.nodes)
-    for (const auto& num : n.numbers) {
-      std::string col = n.id + "." + num.name;
-      if (seen.insert(col).second) columns.push_back(col);
-      for (const auto& v : n.variants) rows[v][col] = num.value;
-    }
-  return {columns, rows};
-}
 
 std::string csv_cell(const std::string& s) {
   if (s.find_first_of(",\"\n") == std::string::npos) return s;
@@ -77,9 +66,12 @@ std::string first_sentence(const std::string& doc) {
 }
 
 std::string report_json(const RunReport& report) {
+  // Insertion order, so that scalars and params read back in the order the nodes declare them.
+  using json = nlohmann::ordered_json;
   json j;
   j["graph"] = report.graph_file;
   j["variants"] = report.variants;
+  j["better"] = report.better;
   j["total_seconds"] = report.total_seconds;
   j["peak_memory_bytes"] = report.peak_memory_bytes;
   j["ok"] = report.ok();
@@ -94,6 +86,7 @@ std::string report_json(const RunReport& report) {
     e["type"] = n.type;
     e["version"] = n.version;
     e["status"] = status_name(n.status);
+    e["started"] = n.started;
     e["seconds"] = n.seconds;
     e["key"] = n.key.empty() ? "" : n.key.hex();
     e["variants"] = n.variants;
@@ -101,9 +94,14 @@ std::string report_json(const RunReport& report) {
     for (const auto& num : n.numbers) e["scalars"][num.name] = {{"value", num.value}, {"unit", num.unit}};
     e["params"] = json::object();
     for (const auto& [k, v] : n.params) e["params"][k] = v;
+    e["sources"] = json::object();
+    for (const auto& [port, src] : n.sources) e["sources"][port] = src;
     e["outputs"] = json::array();
-    for (std::size_t k = 0; k < n.outputs.size(); ++k)
-      e["outputs"].push_back({{"digest", n.outputs[k].hex()}, {"summary", k < n.summaries.size() ? n.summaries[k] : ""}});
+    for (std::size_t k = 0; k < n.output_names.size() || k < n.outputs.size(); ++k) {
+      json o{{"digest", k < n.outputs.size() ? n.outputs[k].hex() : ""}, {"summary", k < n.summaries.size() ? n.summaries[k] : ""}};
+      if (k < n.output_names.size()) o["name"] = n.output_names[k], o["type"] = n.output_types[k];
+      e["outputs"].push_back(o);
+    }
     if (!n.error.empty()) e["error"] = n.error;
     if (!n.help.empty()) e["help"] = n.help;
     if (!n.note.empty()) e["note"] = n.note;
@@ -113,11 +111,81 @@ std::string report_json(const RunReport& report) {
   }
   j["outputs"] = json::array();
   for (const auto& o : report.outputs) {
-    json e{{"name", o.name}, {"variant", o.variant}, {"path", o.path}, {"status", o.status}, {"warnings", o.warnings}};
+    json e{{"name", o.name}, {"variant", o.variant}, {"path", o.path}, {"status", o.status}, {"warnings", o.warnings},
+           {"digest", o.digest.empty() ? "" : o.digest.hex()}};
     if (!o.error.empty()) e["error"] = o.error;
     j["outputs"].push_back(e);
   }
   return j.dump(2) + "\n";
+}
+
+RunReport read_report(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  if (!in) throw Error("cannot read report " + path.string(), "pass the JSON written by `morphflow run --report`");
+  using json = nlohmann::ordered_json;  // the file's order (report_json writes the nodes' order)
+  RunReport r;
+  try {
+    const auto j = json::parse(in);
+    r.graph_file = j.value("graph", "");
+    r.variants = j.value("variants", std::vector<std::string>{"base"});
+    r.better = j.value("better", std::map<std::string, std::string>{});
+    r.total_seconds = j.value("total_seconds", 0.0);
+    r.peak_memory_bytes = j.value("peak_memory_bytes", std::uint64_t{0});
+    r.cancelled = j.value("cancelled", false);
+    r.warnings = j.value("warnings", std::vector<std::string>{});
+    for (const auto& i : j.value("inputs", json::array()))
+      r.inputs.push_back({i.value("name", ""), i.value("path", ""), i.value("warnings", std::vector<std::string>{})});
+    static const std::map<std::string, NodeStatus> kStatus{{"pending", NodeStatus::Pending}, {"ran", NodeStatus::Ran},
+                                                           {"cached", NodeStatus::Cached}, {"failed", NodeStatus::Failed},
+                                                           {"skipped", NodeStatus::Skipped}};
+    for (const auto& e : j.at("nodes")) {
+      NodeRecord n;
+      n.id = e.at("id").get<std::string>();
+      n.type = e.value("type", "");
+      n.version = e.value("version", 0);
+      n.variants = e.value("variants", std::vector<std::string>{});
+      auto st = kStatus.find(e.value("status", "pending"));
+      n.status = st == kStatus.end() ? NodeStatus::Pending : st->second;
+      n.started = e.value("started", 0.0);
+      n.seconds = e.value("seconds", 0.0);
+      if (const auto key = e.value("key", ""); !key.empty()) n.key = Digest::from_hex(key);
+      n.error = e.value("error", "");
+      n.help = e.value("help", "");
+      n.note = e.value("note", "");
+      n.warnings = e.value("warnings", std::vector<std::string>{});
+      const json scalars = e.value("scalars", json::object());
+      for (auto it = scalars.begin(); it != scalars.end(); ++it)
+        n.numbers.push_back({it.key(), it.value().at("value").is_number() ? it.value().at("value").get<double>() : std::nan(""),
+                             it.value().value("unit", "")});
+      const json params = e.value("params", json::object());
+      for (auto it = params.begin(); it != params.end(); ++it) n.params.push_back({it.key(), it.value().get<std::string>()});
+      const json sources = e.value("sources", json::object());
+      for (auto it = sources.begin(); it != sources.end(); ++it) n.sources.push_back({it.key(), it.value().get<std::string>()});
+      for (const auto& o : e.value("outputs", json::array())) {
+        const auto d = o.value("digest", "");
+        n.outputs.push_back(d.empty() ? Digest{} : Digest::from_hex(d));
+        n.summaries.push_back(o.value("summary", ""));
+        n.output_names.push_back(o.value("name", ""));
+        n.output_types.push_back(o.value("type", ""));
+      }
+      r.nodes.push_back(std::move(n));
+    }
+    for (const auto& o : j.value("outputs", json::array())) {
+      OutputRecord rec;
+      rec.name = o.value("name", "");
+      rec.variant = o.value("variant", "");
+      rec.path = o.value("path", "");
+      rec.status = o.value("status", "");
+      rec.error = o.value("error", "");
+      rec.warnings = o.value("warnings", std::vector<std::string>{});
+      if (const auto d = o.value("digest", ""); !d.empty()) rec.digest = Digest::from_hex(d);
+      r.outputs.push_back(rec);
+    }
+  } catch (const std::exception& e) {
+    throw Error("report " + path.string() + " is not a morphflow run report: " + e.what(),
+                "pass the JSON written by `morphflow run --report`");
+  }
+  return r;
 }
 
 std::map<std::string, std::string> read_report_statuses(const std::filesystem::path& path) {
@@ -216,18 +284,68 @@ std::string pipeline_dot(const Pipeline& pipe, const std::map<std::string, std::
   return s.str();
 }
 
+const double* Comparison::value(const std::string& variant, const std::string& column) const {
+  auto v = values.find(variant);
+  if (v == values.end()) return nullptr;
+  auto c = v->second.find(column);
+  return c == v->second.end() ? nullptr : &c->second;
+}
+
+Comparison compare_variants(const RunReport& report) {
+  Comparison c;
+  c.variants = report.variants;
+  std::set<std::string> seen;
+  for (const auto& n : report.nodes)
+    for (const auto& num : n.numbers) {
+      std::string col = n.id + "." + num.name;
+      if (seen.insert(col).second) c.columns.push_back(col);
+      for (const auto& v : n.variants) c.values[v][col] = num.value;
+    }
+  for (const auto& col : c.columns) {
+    const double* first = c.value(c.variants.front(), col);
+    bool same = first != nullptr;
+    for (const auto& v : c.variants) {
+      const double* x = c.value(v, col);
+      same = same && x && *x == *first;
+    }
+    (same ? c.constant : c.varying).push_back(col);
+  }
+  for (const auto& col : c.varying) {
+    const auto last = col.substr(col.rfind('.') + 1);
+    auto it = report.better.find(col);
+    if (it == report.better.end()) it = report.better.find(last);
+    if (it == report.better.end()) continue;
+    c.better[col] = it->second;
+    std::optional<double> best;
+    for (const auto& v : c.variants)
+      if (const double* x = c.value(v, col); x && !std::isnan(*x))
+        if (!best || (it->second == "higher" ? *x > *best : *x < *best)) best = *x;
+    if (best)
+      for (const auto& v : c.variants)
+        if (const double* x = c.value(v, col); x && *x == *best) c.best[col].push_back(v);
+  }
+  return c;
+}
+
+std::string significant(double v, int digits) {
+  if (std::isfinite(v) && v == std::round(v) && std::fabs(v) < 1e9) return std::to_string(static_cast<long long>(v));
+  char buf[48];
+  std::snprintf(buf, sizeof buf, "%.*g", digits, v);
+  return buf;
+}
+
 std::string comparison_csv(const RunReport& report) {
   if (report.variants.size() < 2) return {};
-  auto [columns, rows] = comparison(report);
+  const auto c = compare_variants(report);
   std::ostringstream s;
   s << "variant";
-  for (const auto& c : columns) s << "," << csv_cell(c);
+  for (const auto& col : c.columns) s << "," << csv_cell(col);
   s << "\n";
-  for (const auto& v : report.variants) {
+  for (const auto& v : c.variants) {
     s << csv_cell(v);
-    for (const auto& c : columns) {
+    for (const auto& col : c.columns) {
       s << ",";
-      if (auto it = rows[v].find(c); it != rows[v].end()) s << number_text(it->second);
+      if (const double* x = c.value(v, col)) s << number_text(*x);
     }
     s << "\n";
   }
@@ -236,20 +354,43 @@ std::string comparison_csv(const RunReport& report) {
 
 std::string comparison_markdown(const RunReport& report) {
   if (report.variants.size() < 2) return {};
-  auto [columns, rows] = comparison(report);
+  const auto c = compare_variants(report);
   std::ostringstream s;
+  if (!c.constant.empty()) {
+    s << "Same in all " << c.variants.size() << " variants: ";
+    for (std::size_t i = 0; i < c.constant.size(); ++i)
+      s << (i ? ", " : "") << c.constant[i] << " = " << significant(*c.value(c.variants.front(), c.constant[i]));
+    s << "\n\n";
+  }
+  if (c.varying.empty()) {
+    s << "No scalar differs between the variants.\n";
+    return s.str();
+  }
   s << "| variant |";
-  for (const auto& c : columns) s << " " << c << " |";
+  for (const auto& col : c.varying) s << " " << col << " |";
   s << "\n|---|";
-  for (std::size_t i = 0; i < columns.size(); ++i) s << "---|";
+  for (std::size_t i = 0; i < c.varying.size(); ++i) s << "---:|";
   s << "\n";
-  for (const auto& v : report.variants) {
+  for (const auto& v : c.variants) {
     s << "| " << v << " |";
-    for (const auto& c : columns) {
-      auto it = rows[v].find(c);
-      s << " " << (it == rows[v].end() ? "" : number_text(it->second)) << " |";
+    for (const auto& col : c.varying) {
+      const double* x = c.value(v, col);
+      auto b = c.best.find(col);
+      const bool best = x && b != c.best.end() && std::count(b->second.begin(), b->second.end(), v);
+      s << " " << (x ? (best ? "**" + significant(*x) + "**" : significant(*x)) : std::string()) << " |";
     }
     s << "\n";
+  }
+  if (!c.better.empty()) {
+    std::vector<std::string> rules;
+    for (const auto& col : c.varying)
+      if (auto it = c.better.find(col); it != c.better.end()) {
+        auto rule = it->second + " " + col.substr(col.rfind('.') + 1);
+        if (std::find(rules.begin(), rules.end(), rule) == rules.end()) rules.push_back(rule);
+      }
+    s << "\n**Bold**: best per column (";
+    for (std::size_t i = 0; i < rules.size(); ++i) s << (i ? ", " : "") << rules[i];
+    s << " is better).\n";
   }
   return s.str();
 }
