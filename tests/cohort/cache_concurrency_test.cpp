@@ -53,7 +53,7 @@ TEST_CASE("a local cohort with as many jobs as subjects shares the cache safely"
   TempDir dir;
   const auto manifest = four_subjects(dir);
   write_phantom(dir / "data/m3.nii.gz", 3);
-  auto r = run_morphflow(dir, {"cohort", "run", demo_graph().string(), manifest.string(), "--out", (dir / "out").string(),
+  auto r = run_morphflow(dir, {"cohort", "run", two_images_graph().string(), manifest.string(), "--out", (dir / "out").string(),
                                "--cache", (dir / "cache").string(), "--jobs", "4", "--threads", "4"});
   INFO(r.out << r.err);
   CHECK(r.exit_code == 0);

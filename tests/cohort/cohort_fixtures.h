@@ -8,9 +8,9 @@
 
 namespace mf::test {
 
-/// The shipped demo graph: inputs fixed and moving, nodes smooth_fixed, smooth_moving, difference (image.arith),
-/// misfit, fixed_stats, moving_stats; output difference -> outputs/difference.nii.gz.
-inline fs::path demo_graph() { return fs::path(MF_SOURCE_DIR) / "graphs" / "demo.yaml"; }
+/// tests/cohort/two_images.yaml: inputs fixed and moving, nodes smooth_fixed, smooth_moving, difference
+/// (image.arith), misfit, fixed_stats, moving_stats; output difference -> outputs/difference.nii.gz.
+inline fs::path two_images_graph() { return fs::path(MF_SOURCE_DIR) / "tests" / "cohort" / "two_images.yaml"; }
 
 /// A 16^3 phantom (2 mm voxels), deformed by `deform_mm`, written as NIfTI; `dims` other than 16 make
 /// a subject whose images are not on one grid (image.arith then fails).

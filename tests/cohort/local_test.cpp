@@ -1,5 +1,5 @@
 // framework/cohort.cpp, cohort_local.cpp, cohort_collect.cpp through `morphflow cohort`: a four-subject
-// cohort of generated images through graphs/demo.yaml, one subject broken.
+// cohort of generated images through tests/cohort/two_images.yaml, one subject broken.
 #include "cohort_fixtures.h"
 
 namespace mf::test {
@@ -11,7 +11,7 @@ struct CohortDirs {
 };
 
 ProcessResult cohort_run(const TempDir& dir, const fs::path& manifest, int jobs, const std::string& name = "run") {
-  return run_morphflow(dir, {"cohort", "run", demo_graph().string(), manifest.string(), "--out", (dir / "out").string(),
+  return run_morphflow(dir, {"cohort", "run", two_images_graph().string(), manifest.string(), "--out", (dir / "out").string(),
                              "--cache", (dir / "cache").string(), "--jobs", std::to_string(jobs), "--threads", "2"},
                        {}, name);
 }
@@ -164,7 +164,7 @@ TEST_CASE("status says not started for a subject never run and failed for one wh
 TEST_CASE("Slurm options without --slurm are refused before anything runs", "[cohort][local]") {
   TempDir dir;
   const auto manifest = four_subjects(dir);
-  auto r = run_morphflow(dir, {"cohort", "run", demo_graph().string(), manifest.string(), "--out", (dir / "out").string(), "--cache",
+  auto r = run_morphflow(dir, {"cohort", "run", two_images_graph().string(), manifest.string(), "--out", (dir / "out").string(), "--cache",
                                (dir / "cache").string(), "--partition", "short"});
   CHECK(r.exit_code == 1);
   CHECK(r.err == "error: --partition, --time, --mem, --cpus-per-task, --max-parallel and --sbatch-option are for --slurm\n"

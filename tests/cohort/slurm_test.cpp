@@ -66,7 +66,7 @@ std::vector<std::string> submitted_jobs(const std::string& out) {
 Cohort two_row_cohort(const TempDir& dir) {
   Cohort c;
   c.dir = dir / "out";
-  c.graph = demo_graph();
+  c.graph = two_images_graph();
   c.cache = dir / "cache";
   c.rows = {CohortRow{"a", 2, {}, {}}, CohortRow{"b", 3, {}, {}}};
   return c;
@@ -134,7 +134,7 @@ TEST_CASE("a cohort through Slurm: three subjects succeed, the broken one is rep
   TempDir dir;
   const auto manifest = four_subjects(dir);
   const auto out = dir / "out";
-  const std::vector<std::string> run{"cohort", "run", demo_graph().string(), manifest.string(), "--out", out.string(),
+  const std::vector<std::string> run{"cohort", "run", two_images_graph().string(), manifest.string(), "--out", out.string(),
                                      "--cache", (dir / "cache").string(), "--slurm", "--max-parallel", "2",
                                      "--cpus-per-task", "1", "--time", "10", "--mem", "200M", "--partition", "debug",
                                      "--sbatch-option=--job-name=mf-test"};

@@ -272,7 +272,7 @@ TEST_CASE("morphflow report renders a run's JSON, and run --html writes the same
 TEST_CASE("cohort collect --html writes one row per subject with a thumbnail and links each subject's page", "[report][html][cohort]") {
   TempDir dir;
   const auto manifest = four_subjects(dir);
-  auto run = run_morphflow(dir, {"cohort", "run", demo_graph().string(), manifest.string(), "--out", (dir / "out").string(), "--cache",
+  auto run = run_morphflow(dir, {"cohort", "run", two_images_graph().string(), manifest.string(), "--out", (dir / "out").string(), "--cache",
                                  (dir / "cache").string(), "--jobs", "2", "--quiet"});
   REQUIRE(run.exit_code == 1);  // s3 is broken
   auto collect = run_morphflow(dir, {"cohort", "collect", (dir / "out").string(), "--html", (dir / "cohort.html").string()}, {}, "collect");
