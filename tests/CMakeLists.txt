@@ -42,7 +42,7 @@ if(TARGET test_tools)
 endif()
 # TBB: the determinism test sets the thread count itself (the framework keeps TBB private).
 mf_test_dir(test_denoise denoise mf_nodes TBB::tbb)
-mf_test_dir(test_io io mf_nodes)
+mf_test_dir(test_io io mf_nodes ZLIB::ZLIB)
 mf_test_dir(test_transform transform mf_nodes)
 mf_test_dir(test_register register mf_nodes)
 mf_test_dir(test_mesh mesh mf_nodes)

@@ -21,6 +21,7 @@
 #include "nodes/demo/demo.h"
 #include "nodes/io/convert.h"
 #include "nodes/register_all.h"
+#include "tools/huge_pages.h"
 #include "tools/previews.h"
 
 namespace fs = std::filesystem;
@@ -229,6 +230,7 @@ void add_overrides(CLI::App* app, Common& c) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  mf::tools::reexec_with_huge_pages(argv);
   CLI::App app{"morphflow: patient-specific finite-element meshes from medical images, as YAML dataflow graphs"};
   app.require_subcommand(1);
   // `morphflow run GRAPH --cache DIR`: options of the main command are accepted after the subcommand too.

@@ -218,7 +218,9 @@ void write_metaimage(const Volume& volume, const std::filesystem::path& path, co
   img.AnatomicalOrientation(orientation_letters(g).c_str());
   img.BinaryData(true);
   img.BinaryDataByteOrderMSB(false);
-  img.CompressedData(local);
+  // Never compressed, as ITK and elastix write them: deflating a field of hundreds of MB takes longer
+  // than computing it. Compressed files are read; .nii.gz is the compressed format.
+  img.CompressedData(false);
   std::string data_name = local ? "LOCAL" : (raw_path.empty() ? raw_path_for(path) : raw_path).filename().string();
   img.ElementDataFileName(data_name.c_str());
   if (!img.Write(name.c_str(), data_name.c_str()))

@@ -71,23 +71,41 @@ Eigen::Matrix3d principal_axes_rotation(const Moments& f, const Moments& m) {
 // seeded subset of `count`.
 std::vector<std::array<double, 3>> draw_samples(const Image& level, const Image* mask, int count, unsigned seed) {
   const Grid& g = level.grid;
-  std::vector<std::array<double, 3>> all;
   std::unique_ptr<ImageSampler> mask_sampler;
   if (mask) mask_sampler = std::make_unique<ImageSampler>(*mask, Interpolation::Linear);
-  for (std::int64_t k = 0; k < g.dims[2]; ++k)
-    for (std::int64_t j = 0; j < g.dims[1]; ++j)
-      for (std::int64_t i = 0; i < g.dims[0]; ++i) {
-        const auto x = g.to_world({double(i), double(j), double(k)});
-        if (mask_sampler && mask_sampler->at_world(x, 0) <= 0.5f) continue;
-        all.push_back(x);
-      }
-  if (all.size() <= static_cast<std::size_t>(count)) return all;
+  // Two passes over the voxels (count the candidates, then take the picked ones) rather than a list of
+  // every candidate's position: at full resolution that list alone is hundreds of MB.
+  auto for_each_candidate = [&](auto&& visit) {
+    for (std::int64_t k = 0; k < g.dims[2]; ++k)
+      for (std::int64_t j = 0; j < g.dims[1]; ++j)
+        for (std::int64_t i = 0; i < g.dims[0]; ++i) {
+          const auto x = g.to_world({double(i), double(j), double(k)});
+          if (mask_sampler && mask_sampler->at_world(x, 0) <= 0.5f) continue;
+          if (!visit(x)) return;
+        }
+  };
+  std::size_t candidates = 0;
+  if (mask) for_each_candidate([&](const std::array<double, 3>&) { return ++candidates, true; });
+  else candidates = static_cast<std::size_t>(g.voxel_count());
+  std::vector<std::array<double, 3>> picked;
+  if (candidates <= static_cast<std::size_t>(count)) {
+    picked.reserve(candidates);
+    for_each_candidate([&](const std::array<double, 3>& x) { return picked.push_back(x), true; });
+    return picked;
+  }
+  // One candidate per stratum of candidates/count, jittered: non-decreasing ordinals, taken in one pass.
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> jitter(0, 1);
-  const double stride = static_cast<double>(all.size()) / count;
-  std::vector<std::array<double, 3>> picked(static_cast<std::size_t>(count));
-  for (int s = 0; s < count; ++s)
-    picked[s] = all[std::min(all.size() - 1, static_cast<std::size_t>((s + jitter(rng)) * stride))];
+  const double stride = static_cast<double>(candidates) / count;
+  std::vector<std::size_t> ordinal(static_cast<std::size_t>(count));
+  for (int s = 0; s < count; ++s) ordinal[s] = std::min(candidates - 1, static_cast<std::size_t>((s + jitter(rng)) * stride));
+  picked.reserve(ordinal.size());
+  std::size_t seen = 0;
+  for_each_candidate([&](const std::array<double, 3>& x) {
+    while (picked.size() < ordinal.size() && ordinal[picked.size()] == seen) picked.push_back(x);
+    ++seen;
+    return picked.size() < ordinal.size();
+  });
   return picked;
 }
 

@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <limits>
 
-#include "nodes/transform/sampling.h"
+#include "nodes/types/sampling.h"
 
 namespace mf::nodes::transform {
 
@@ -43,7 +43,8 @@ JacobianOut jacobian_run(const JacobianIn& in, const JacobianParams& p, const Co
   if (p.sample_spacing_mm <= 0 || coarse.voxel_count() == g.voxel_count()) {
     det = determinants(*in.transform, g);
   } else {
-    det = std::make_shared<Image>(g);
+    det = std::make_shared<Image>();  // not Image(g): its zeroed data would be replaced at once
+    det->grid = g;
     det->data = upsample(coarse, determinants(*in.transform, coarse)->data, 1, g);
   }
   double lo = std::numeric_limits<double>::infinity(), hi = -lo, sum = 0;

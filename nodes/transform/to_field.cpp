@@ -1,16 +1,11 @@
 #include "nodes/transform/to_field.h"
 
-#include "nodes/transform/sampling.h"
+#include "nodes/types/sampling.h"
 
 namespace mf::nodes::transform {
 
 ToFieldOut to_field_run(const ToFieldIn& in, const ToFieldParams& p, const Context&) {
-  const Grid& fine = in.reference->grid;
-  const Grid coarse = sampling_grid(fine, p.sample_spacing_mm);
-  if (p.sample_spacing_mm <= 0 || coarse.voxel_count() == fine.voxel_count()) return {in.transform->to_field(fine)};
-  auto field = std::make_shared<Field>(fine);
-  field->data = upsample(coarse, in.transform->to_field(coarse)->data, 3, fine);
-  return {field};
+  return {std::make_shared<Field>(sampled_field(*in.transform, in.reference->grid, p.sample_spacing_mm))};
 }
 
 NodeType to_field_node() {

@@ -3,6 +3,8 @@
 #include <Eigen/Dense>
 #include <cmath>
 
+#include "framework/context.h"
+
 namespace mf {
 
 IndexMap::IndexMap(const Grid& grid) : origin(grid.origin) {
@@ -161,6 +163,96 @@ std::array<double, 3> BSplineField::displacement_and_gradient(const IndexMap& ma
       gradient[3 * r + col] = s;
     }
   return u;
+}
+
+namespace {
+
+// One axis of a grid seen from one axis of a lattice with the same orientation: for every grid index the
+// 4 lattice indices and weights, a tap beyond the lattice pointing at layer 0 with weight 0.
+struct AxisTaps {
+  std::vector<std::array<std::int64_t, 4>> index;
+  std::vector<std::array<double, 4>> weight;
+};
+
+AxisTaps axis_taps(const IndexMap& map, const Grid& grid, int axis, std::int64_t lattice_dim) {
+  std::array<double, 3> unit{0, 0, 0};
+  unit[axis] = 1;
+  const double t0 = map(grid.to_world({0, 0, 0}))[axis], dt = map(grid.to_world(unit))[axis] - t0;
+  AxisTaps out;
+  const auto n = static_cast<std::size_t>(grid.dims[axis]);
+  out.index.resize(n);
+  out.weight.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Taps t = taps(t0 + dt * static_cast<double>(i), lattice_dim, false);
+    for (int m = 0; m < 4; ++m) {
+      const std::int64_t l = t.first + m;
+      const bool inside = m < t.count && l >= 0 && l < lattice_dim;
+      out.index[i][m] = inside ? l : 0;
+      out.weight[i][m] = inside ? t.w[m] : 0.0;
+    }
+  }
+  return out;
+}
+
+bool same_orientation(const Grid& a, const Grid& b) {
+  for (int e = 0; e < 9; ++e)
+    if (std::abs(a.direction[e] - b.direction[e]) > 1e-12) return false;
+  return true;
+}
+
+}  // namespace
+
+std::vector<float> BSplineField::on_grid(const Grid& grid) const {
+  const IndexMap map(lattice);
+  const std::int64_t g0 = grid.dims[0], g1 = grid.dims[1], g2 = grid.dims[2];
+  std::vector<float> out(3 * static_cast<std::size_t>(grid.voxel_count()));
+  if (!same_orientation(grid, lattice)) {
+    parallel_for(0, g1 * g2, 4, [&](std::int64_t lo, std::int64_t hi) {
+      for (std::int64_t row = lo; row < hi; ++row)
+        for (std::int64_t i = 0; i < g0; ++i) {
+          const auto u = displacement(map, grid.to_world({double(i), double(row % g1), double(row / g1)}));
+          for (int a = 0; a < 3; ++a) out[3 * static_cast<std::size_t>(i + g0 * row) + a] = static_cast<float>(u[a]);
+        }
+    });
+    return out;
+  }
+  const std::int64_t l0 = lattice.dims[0], l1 = lattice.dims[1], l2 = lattice.dims[2];
+  const AxisTaps tx = axis_taps(map, grid, 0, l0), ty = axis_taps(map, grid, 1, l1), tz = axis_taps(map, grid, 2, l2);
+  // z pass: lattice (x, y) x grid z; then y: lattice x x grid (y, z); then x into `out`.
+  std::vector<double> along_z(3 * static_cast<std::size_t>(l0 * l1 * g2)), along_y(3 * static_cast<std::size_t>(l0 * g1 * g2));
+  parallel_for(0, g2, 1, [&](std::int64_t lo, std::int64_t hi) {
+    for (std::int64_t k = lo; k < hi; ++k)
+      for (std::int64_t v = 0; v < l0 * l1; ++v)
+        for (int a = 0; a < 3; ++a) {
+          double s = 0;
+          for (int m = 0; m < 4; ++m) s += tz.weight[k][m] * coefficients[3 * static_cast<std::size_t>(v + l0 * l1 * tz.index[k][m]) + a];
+          along_z[3 * static_cast<std::size_t>(v + l0 * l1 * k) + a] = s;
+        }
+  });
+  parallel_for(0, g1 * g2, 16, [&](std::int64_t lo, std::int64_t hi) {
+    for (std::int64_t row = lo; row < hi; ++row) {
+      const std::int64_t j = row % g1, k = row / g1;
+      for (std::int64_t i = 0; i < l0; ++i)
+        for (int a = 0; a < 3; ++a) {
+          double s = 0;
+          for (int m = 0; m < 4; ++m) s += ty.weight[j][m] * along_z[3 * static_cast<std::size_t>(i + l0 * (ty.index[j][m] + l1 * k)) + a];
+          along_y[3 * static_cast<std::size_t>(i + l0 * row) + a] = s;
+        }
+    }
+  });
+  parallel_for(0, g1 * g2, 4, [&](std::int64_t lo, std::int64_t hi) {
+    for (std::int64_t row = lo; row < hi; ++row) {
+      const double* in = &along_y[3 * static_cast<std::size_t>(l0 * row)];
+      float* o = &out[3 * static_cast<std::size_t>(g0 * row)];
+      for (std::int64_t i = 0; i < g0; ++i)
+        for (int a = 0; a < 3; ++a) {
+          double s = 0;
+          for (int m = 0; m < 4; ++m) s += tx.weight[i][m] * in[3 * tx.index[i][m] + a];
+          o[3 * i + a] = static_cast<float>(s);
+        }
+    }
+  });
+  return out;
 }
 
 Grid covering_lattice(const Grid& image, double spacing_mm) {

@@ -51,6 +51,10 @@ struct BSplineField {
   /// u at x and its gradient du_r/dx_c (row-major 3x3, world mm / mm).
   std::array<double, 3> displacement_and_gradient(const IndexMap& map, const std::array<double, 3>& x,
                                                   std::array<double, 9>& gradient) const;
+  /// u at every voxel of `grid`, 3 floats per voxel, x fastest: displacement() at each voxel centre, by
+  /// three separable passes (z, y, x) when `grid` has the lattice's orientation (a few operations per voxel
+  /// instead of 64 taps: composing an elementary FFD onto a working field), pointwise otherwise. Parallel.
+  std::vector<float> on_grid(const Grid& grid) const;
 };
 
 /// The lattice that covers `image` with control points every `spacing_mm` (rounded so the lattice spans

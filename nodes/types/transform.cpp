@@ -159,6 +159,10 @@ std::array<double, 3> sample_displacement(const Field& field, const std::array<d
   return sample_field(field, IndexMap(field.grid), x, nullptr);
 }
 
+std::array<double, 3> sample_displacement(const Field& field, const IndexMap& map, const std::array<double, 3>& x) {
+  return sample_field(field, map, x, nullptr);
+}
+
 std::array<double, 3> Transform::apply(const std::array<double, 3>& x) const { return TransformSampler(*this).apply(x); }
 
 std::array<double, 3> Transform::apply_with_jacobian(const std::array<double, 3>& x, std::array<double, 9>& jacobian) const {

@@ -81,5 +81,7 @@ class TransformSampler {
 
 /// Trilinear sample of a field's displacement at a world point (zero outside the grid).
 std::array<double, 3> sample_displacement(const Field& field, const std::array<double, 3>& x);
+/// The same with IndexMap(field.grid) computed once by the caller (loops over many points).
+std::array<double, 3> sample_displacement(const Field& field, const IndexMap& map, const std::array<double, 3>& x);
 
 }  // namespace mf

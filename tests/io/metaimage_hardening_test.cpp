@@ -3,6 +3,7 @@
 #include <catch2/catch.hpp>
 
 #include <unistd.h>
+#include <zlib.h>
 
 #include "framework/error.h"
 #include "framework/memory_limit.h"
@@ -49,6 +50,20 @@ std::string quoted(const fs::path& p) { return std::string("'") + p.string() + "
 // A 2x2x2 MET_UCHAR header with its data after it, `lines` in place of the default size lines.
 std::string mha(const std::string& lines, const std::string& data = std::string(8, '\x05')) {
   return kHead + lines + "ElementDataFile = LOCAL\n" + data;
+}
+
+// The same MetaImage with its LOCAL voxel data zlib-compressed (our writer stores it uncompressed).
+std::string zlib_compressed(std::string mha) {
+  const std::string marker = "ElementDataFile = LOCAL\n";
+  const auto at = mha.find(marker) + marker.size();
+  const std::string raw = mha.substr(at);
+  std::string packed(compressBound(raw.size()), '\0');
+  uLongf size = packed.size();
+  REQUIRE(compress2(reinterpret_cast<Bytef*>(packed.data()), &size, reinterpret_cast<const Bytef*>(raw.data()), raw.size(), 6) == Z_OK);
+  packed.resize(size);
+  std::string head = mha.substr(0, at);
+  head.replace(head.find("CompressedData = False"), 22, "CompressedData = True");
+  return head + packed;
 }
 
 }  // namespace
@@ -183,7 +198,7 @@ TEST_CASE("compressed MetaImage data is inflated only up to its header's size", 
   Image img(g);
   for (std::size_t i = 0; i < img.data.size(); ++i) img.data[i] = static_cast<float>(i % 97);
   io_registry().writer_for("image", dir / "c.mha")->write(img, dir / "c.mha");
-  const std::string text = read_text(dir / "c.mha");
+  const std::string text = zlib_compressed(read_text(dir / "c.mha"));
   auto with = [&](const std::string& name, const std::string& from, const std::string& to) {
     std::string t = text;
     t.replace(t.find(from), from.size(), to);

@@ -194,7 +194,7 @@ TEST_CASE("MetaImage reading names the file and the problem", "[io][metaimage][e
   CHECK(error_of("image", dir / "short.mha") == "'" + (dir / "short.mha").string() + "' is truncated: 100 bytes of voxel data, expected 256");
 
   Image img = rotated_image();
-  write(img, dir / "cut.mha");  // zlib-compressed
+  write(img, dir / "cut.mha");
   fs::resize_file(dir / "cut.mha", fs::file_size(dir / "cut.mha") - 40);
   CHECK_THAT(error_of("image", dir / "cut.mha"), Contains("cut.mha' is truncated: "));
 

@@ -3,7 +3,7 @@
 #include "nodes/transform/compose.h"
 #include "nodes/transform/from_field.h"
 #include "nodes/transform/jacobian.h"
-#include "nodes/transform/sampling.h"
+#include "nodes/types/sampling.h"
 #include "nodes/transform/to_field.h"
 
 using namespace mf;

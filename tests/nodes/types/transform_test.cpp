@@ -125,6 +125,43 @@ TEST_CASE("the B-spline element equals the brute-force tensor-product sum, insid
   check_close(b->displacement(map, lattice.to_world({8.01, 2, 2})), {0, 0, 0}, 0);
 }
 
+TEST_CASE("the B-spline sampled on a whole grid by separable passes equals pointwise evaluation") {
+  // A grid of the lattice's orientation reaching 2.5 spacings beyond it (where u fades to 0), a 2D
+  // lattice, and a grid of another orientation (the pointwise fallback).
+  struct Case {
+    Grid lattice, grid;
+  };
+  std::vector<Case> cases;
+  Grid grid = oblique_grid({31, 27, 23}, {3.1, 2.9, 2.6});
+  const Grid lattice = oblique_grid({7, 6, 5}, {10, 12, 9});
+  grid.origin = lattice.to_world({-2.5, -2.5, -2.5});
+  cases.push_back({lattice, grid});
+  Grid flat_lattice = lattice, flat_grid = grid;
+  flat_lattice.dims[2] = 1, flat_grid.dims[2] = 1;
+  cases.push_back({flat_lattice, flat_grid});
+  Grid turned = grid;
+  turned.direction = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+  cases.push_back({lattice, turned});
+  for (const auto& c : cases) {
+    const auto b = random_ffd(c.lattice, 0.4, 13);
+    const mf::IndexMap map(c.lattice);
+    const std::vector<float> u = b->on_grid(c.grid);
+    REQUIRE(u.size() == 3 * static_cast<std::size_t>(c.grid.voxel_count()));
+    double worst = 0, largest = 0;
+    for (std::int64_t v = 0; v < c.grid.voxel_count(); ++v) {
+      const auto x = c.grid.to_world({double(v % c.grid.dims[0]), double((v / c.grid.dims[0]) % c.grid.dims[1]),
+                                      double(v / (c.grid.dims[0] * c.grid.dims[1]))});
+      const auto e = b->displacement(map, x);
+      for (int a = 0; a < 3; ++a) {
+        worst = std::max(worst, std::abs(e[a] - u[3 * v + a]));
+        largest = std::max(largest, std::abs(e[a]));
+      }
+    }
+    CHECK(largest > 1.0);  // the field is not trivially zero
+    CHECK(worst < 1e-5);   // float storage
+  }
+}
+
 TEST_CASE("the B-spline gradient matches central differences of the displacement") {
   const Grid lattice = oblique_grid({6, 6, 6}, {8, 8, 8});
   const auto b = random_ffd(lattice, 0.4, 5);

@@ -5,8 +5,10 @@
 #include <vector>
 
 #include "nodes/types/grid.h"
+#include "nodes/types/image.h"
+#include "nodes/types/transform.h"
 
-namespace mf::nodes::transform {
+namespace mf {
 
 /// The grid over `reference`'s extent and orientation with spacing at most `spacing_mm` per axis, its first
 /// and last voxels on the reference's first and last (so interpolation reaches every reference voxel).
@@ -17,4 +19,8 @@ Grid sampling_grid(const Grid& reference, double spacing_mm);
 /// which must lie within `coarse` (as sampling_grid's does). Parallel over rows.
 std::vector<float> upsample(const Grid& coarse, const std::vector<float>& data, int components, const Grid& fine);
 
-}  // namespace mf::nodes::transform
+/// T(x) - x on `grid`: exact on sampling_grid(grid, spacing_mm) and trilinear between; exact at every
+/// voxel when spacing_mm <= 0 or the grid is already that coarse.
+Field sampled_field(const Transform& t, const Grid& grid, double spacing_mm);
+
+}  // namespace mf

@@ -1,4 +1,4 @@
-#include "nodes/transform/sampling.h"
+#include "nodes/types/sampling.h"
 
 #include <algorithm>
 #include <cmath>
@@ -6,7 +6,7 @@
 #include "framework/context.h"
 #include "nodes/types/bspline.h"
 
-namespace mf::nodes::transform {
+namespace mf {
 
 Grid sampling_grid(const Grid& reference, double spacing_mm) {
   Grid g = reference;
@@ -58,4 +58,13 @@ std::vector<float> upsample(const Grid& coarse, const std::vector<float>& data, 
   return out;
 }
 
-}  // namespace mf::nodes::transform
+Field sampled_field(const Transform& t, const Grid& grid, double spacing_mm) {
+  const Grid coarse = sampling_grid(grid, spacing_mm);
+  if (spacing_mm <= 0 || coarse.voxel_count() == grid.voxel_count()) return *t.to_field(grid);
+  Field field;  // not Field(grid): its zeroed data would be replaced at once
+  field.grid = grid;
+  field.data = upsample(coarse, t.to_field(coarse)->data, 3, grid);
+  return field;
+}
+
+}  // namespace mf
