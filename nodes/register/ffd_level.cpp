@@ -126,8 +126,9 @@ FfdLevelOut ffd_level_run(const FfdLevelIn& in, const FfdLevelParams& p, const C
   const double fixed_min_spacing = *std::min_element(in.fixed->grid.spacing.begin(), in.fixed->grid.spacing.end());
   // NMI needs many samples per window: a 16-bin joint histogram of the 125 samples a spacing/5 grid gives
   // is biased enough to move a correct affine (realreg case D, identity truth: mean |u| in the brain 0.22 mm
-  // after the affine, 1.0 mm after the 40 mm level at spacing/5, 0.46 mm at spacing/20).
-  const double divisor = metric == Metric::Nmi ? 20 : 5;
+  // after the affine, 1.0 mm after the 40 mm level at spacing/5; 0.32 mm at spacing/10, 0.30 mm at
+  // spacing/20, which on case A's 0.8 mm grid costs twice the time for the same head Dice).
+  const double divisor = metric == Metric::Nmi ? 10 : 5;
   const double working = p.working_spacing_mm > 0 ? p.working_spacing_mm : std::max(fixed_min_spacing, p.spacing_mm / divisor);
   const WorkingImages w = working_images(in, working);
   // The incoming chain (tens of B-spline elements) sampled exactly every two working voxels and
@@ -197,7 +198,7 @@ FfdLevelOut ffd_level_run(const FfdLevelIn& in, const FfdLevelParams& p, const C
 }
 
 NodeType ffd_level_node() {
-  return NodeSpec<FfdLevelIn, FfdLevelOut, FfdLevelParams>("register.ffd_level", 3)
+  return NodeSpec<FfdLevelIn, FfdLevelOut, FfdLevelParams>("register.ffd_level", 4)
       .doc("One cubic B-spline control-grid level: each cycle labels every control point with one of 6n+1 axis "
            "displacements (an MRF solved by TRW-S) and composes the resulting elementary FFD onto the transform.")
       .input("fixed", &FfdLevelIn::fixed, "the atlas image")
@@ -219,7 +220,7 @@ NodeType ffd_level_node() {
       .param("support", &FfdLevelParams::support, "", in_range(0.5, 2.0),
              "half-width of each control point's data window in spacings, B-spline weighted (0.5: its cell)")
       .param("working_spacing_mm", &FfdLevelParams::working_spacing_mm, "mm", in_range(0.0, 100.0),
-             "voxel size of the data cost; 0 = max(fixed spacing, spacing_mm / 5), spacing_mm / 20 for nmi")
+             "voxel size of the data cost; 0 = max(fixed spacing, spacing_mm / 5), spacing_mm / 10 for nmi")
       .param("solver_iterations", &FfdLevelParams::solver_iterations, "", in_range(1, 1000), "TRW-S iterations at most (each a forward and a backward pass)")
       .run(&ffd_level_run);
 }
