@@ -5,6 +5,8 @@
 #include <ostream>
 #include <stdexcept>
 #include <string>
+#include <tbb/info.h>
+#include <tbb/task_arena.h>
 #include <zstd.h>
 
 namespace mf {
@@ -19,6 +21,10 @@ PackedInfo write_packed(const Value& value, std::ostream& out) {
   std::unique_ptr<ZSTD_CCtx, decltype(&ZSTD_freeCCtx)> cctx(ZSTD_createCCtx(), &ZSTD_freeCCtx);
   check(ZSTD_CCtx_setParameter(cctx.get(), ZSTD_c_compressionLevel, 1), "zstd level");
   check(ZSTD_CCtx_setParameter(cctx.get(), ZSTD_c_checksumFlag, 1), "zstd checksum");
+  // Volumes of hundreds of MB take a second per core to compress: zstd's workers (one per thread of the
+  // run's budget) share it. A libzstd built without threads refuses the setting; then it runs on one.
+  const int workers = tbb::this_task_arena::max_concurrency();
+  if (workers > 1) (void)ZSTD_CCtx_setParameter(cctx.get(), ZSTD_c_nbWorkers, workers);
   std::string buf(ZSTD_CStreamOutSize(), '\0');
   PackedInfo info;
   Checksum sum;

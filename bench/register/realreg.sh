@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Real-head benchmark (issue 10, benchmarks 2 and 3): for each case of the realreg kit, in one invocation,
-# morphflow's shipped graph (A, B, C: graphs/register_mono.yaml; D: graphs/register_multimodal.yaml) and the
+# morphflow's shipped graphs (A, B, C: graphs/register_mono.yaml and register_multimodal.yaml; D: the latter) and the
 # peer (elastix 5.0.1, the kit's run_elastix.sh: Mattes MI, and mean squares on the normalised pair for the
 # mono-modal cases), on the same inputs; every field scored by the kit's eval_field.py; wall time and peak
 # memory by /usr/bin/time. Prints one markdown table (bench/RESULTS.md keeps the figures).
@@ -36,21 +36,24 @@ EOF
 for c in "$@"; do
   case_dir="$work/cases/$c"
   [ -d "$case_dir" ] || { echo "realreg: $case_dir is missing (run the kit's prep.py $c with REALREG_WORK=$work)" >&2; exit 2; }
-  graph="$root/graphs/register_mono.yaml"
+  graphs=(register_mono register_multimodal)
   peers=(mi ms)
-  if [ "$c" = D ]; then graph="$root/graphs/register_multimodal.yaml"; peers=(mi); fi
-  out="$work/$c/morphflow"
-  rm -rf "$out" "$work/$c/cache"
-  mkdir -p "$out"
-  echo "== $c morphflow $(basename "$graph")"
-  /usr/bin/time -v -o "$work/$c/time_morphflow.txt" "$mf" run "$graph" --cache "$work/$c/cache" --quiet \
-    --input fixed="$case_dir/fixed.nii.gz" --input moving="$case_dir/moving.nii.gz" --report "$out/report.json" \
-    --output field="$out/field.mha" --output warped="$out/warped.nii.gz" --output transform="$out/transform.txt" \
-    "${extra[@]}" > /dev/null
-  line=$(/usr/bin/python3 "$kit/eval_field.py" "$case_dir" "$out/field.mha" "morphflow_$c")
-  echo "$line"
-  row "$c" "morphflow $(basename "$graph" .yaml)" "$work/$c/time_morphflow.txt" "$line"
-  rm -rf "$work/$c/cache"
+  if [ "$c" = D ]; then graphs=(register_multimodal); peers=(mi); fi
+  for graph in "${graphs[@]}"; do
+    out="$work/$c/morphflow_$graph"
+    rm -rf "$out" "$work/$c/cache"
+    mkdir -p "$out"
+    echo "== $c morphflow $graph"
+    # The .mha copies of the raw pair, as the peer reads; outputs uncompressed, as the peer writes.
+    /usr/bin/time -v -o "$work/$c/time_$graph.txt" "$mf" run "$root/graphs/$graph.yaml" --cache "$work/$c/cache" --quiet \
+      --input fixed="$case_dir/fixed.mha" --input moving="$case_dir/moving.mha" --report "$out/report.json" \
+      --output field="$out/field.mha" --output warped="$out/warped.mha" --output transform="$out/transform.txt" \
+      "${extra[@]}" > /dev/null
+    line=$(/usr/bin/python3 "$kit/eval_field.py" "$case_dir" "$out/field.mha" "morphflow_${graph}_$c")
+    echo "$line"
+    row "$c" "morphflow $graph" "$work/$c/time_$graph.txt" "$line"
+    rm -rf "$work/$c/cache"
+  done
   for m in "${peers[@]}"; do
     echo "== $c elastix $m"
     /usr/bin/time -v -o "$work/$c/time_elastix_$m.txt" bash "$kit/run_elastix.sh" "$case_dir" "$work/$c/elastix_$m" "$m"

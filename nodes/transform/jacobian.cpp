@@ -67,7 +67,7 @@ JacobianOut jacobian_run(const JacobianIn& in, const JacobianParams& p, const Co
 }
 
 NodeType jacobian_node() {
-  return NodeSpec<JacobianIn, JacobianOut, JacobianParams>("transform.jacobian", 2)
+  return NodeSpec<JacobianIn, JacobianOut, JacobianParams>("transform.jacobian", 3)
       .doc("The Jacobian determinant of the transform at every voxel of the reference grid, exact through "
            "the whole chain; a determinant <= 0 is a fold.")
       .input("transform", &JacobianIn::transform, "transform to measure")

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "framework/context.h"
+#include "framework/error.h"
 #include "nodes/types/bspline.h"
 
 namespace mf {
@@ -20,37 +21,60 @@ Grid sampling_grid(const Grid& reference, double spacing_mm) {
   return g;
 }
 
+namespace {
+
+// Where the voxels of one axis of `fine` fall on the same axis of `coarse` (same orientation): the lower
+// neighbour's index and the fraction towards the upper one, clamped to the coarse grid.
+struct AxisCells {
+  std::vector<std::int64_t> base;
+  std::vector<float> frac;
+};
+
+AxisCells axis_cells(const IndexMap& to_coarse, const Grid& fine, std::int64_t coarse_dim, int axis) {
+  std::array<double, 3> unit{0, 0, 0};
+  unit[axis] = 1;
+  const double t0 = to_coarse(fine.to_world({0, 0, 0}))[axis], dt = to_coarse(fine.to_world(unit))[axis] - t0;
+  AxisCells c;
+  c.base.resize(static_cast<std::size_t>(fine.dims[axis]));
+  c.frac.resize(c.base.size());
+  for (std::size_t i = 0; i < c.base.size(); ++i) {
+    const double t = std::clamp(t0 + dt * static_cast<double>(i), 0.0, static_cast<double>(coarse_dim - 1));
+    c.base[i] = std::min<std::int64_t>(static_cast<std::int64_t>(t), std::max<std::int64_t>(0, coarse_dim - 2));
+    c.frac[i] = coarse_dim == 1 ? 0.0f : static_cast<float>(t - static_cast<double>(c.base[i]));
+  }
+  return c;
+}
+
+}  // namespace
+
 std::vector<float> upsample(const Grid& coarse, const std::vector<float>& data, int components, const Grid& fine) {
+  for (int e = 0; e < 9; ++e)
+    if (std::abs(coarse.direction[e] - fine.direction[e]) > 1e-12)
+      throw Error("upsample: the coarse grid is not oriented as the fine one", "this is a bug: take the coarse grid from sampling_grid");
   std::vector<float> out(static_cast<std::size_t>(fine.voxel_count()) * components);
   const IndexMap to_coarse(coarse);
+  const AxisCells cx = axis_cells(to_coarse, fine, coarse.dims[0], 0), cy = axis_cells(to_coarse, fine, coarse.dims[1], 1),
+                  cz = axis_cells(to_coarse, fine, coarse.dims[2], 2);
+  // Offsets of the upper neighbour along each axis (0 on an axis of one voxel, where its weight is 0).
+  const std::int64_t sx = coarse.dims[0] > 1 ? 1 : 0, sy = coarse.dims[1] > 1 ? coarse.dims[0] : 0,
+                     sz = coarse.dims[2] > 1 ? coarse.dims[0] * coarse.dims[1] : 0;
   const std::int64_t nx = fine.dims[0], ny = fine.dims[1];
-  const std::int64_t cx = coarse.dims[0], cxy = coarse.dims[0] * coarse.dims[1];
   parallel_for(0, fine.dims[1] * fine.dims[2], 4, [&](std::int64_t lo, std::int64_t hi) {
     for (std::int64_t row = lo; row < hi; ++row) {
-      const double j = static_cast<double>(row % ny), k = static_cast<double>(row / ny);
-      for (std::int64_t i = 0; i < nx; ++i) {
-        const auto t = to_coarse(fine.to_world({static_cast<double>(i), j, k}));
-        std::int64_t base[3];
-        double f[3];
-        for (int a = 0; a < 3; ++a) {
-          const double c = std::clamp(t[a], 0.0, static_cast<double>(coarse.dims[a] - 1));
-          base[a] = std::min<std::int64_t>(static_cast<std::int64_t>(c), std::max<std::int64_t>(0, coarse.dims[a] - 2));
-          f[a] = coarse.dims[a] == 1 ? 0.0 : c - static_cast<double>(base[a]);
-        }
-        float* o = &out[static_cast<std::size_t>(i + nx * row) * components];
-        for (int comp = 0; comp < components; ++comp) o[comp] = 0;
-        for (int corner = 0; corner < 8; ++corner) {
-          double w = 1;
-          std::int64_t v = base[0] + cx * base[1] + cxy * base[2];
-          for (int a = 0; a < 3; ++a) {
-            const bool up = (corner >> a) & 1;
-            if (up && coarse.dims[a] == 1) w = 0;
-            w *= up ? f[a] : 1 - f[a];
-            if (up && coarse.dims[a] > 1) v += a == 0 ? 1 : a == 1 ? cx : cxy;
-          }
-          if (w == 0) continue;
-          const float* d = &data[static_cast<std::size_t>(v) * components];
-          for (int comp = 0; comp < components; ++comp) o[comp] += static_cast<float>(w * d[comp]);
+      const std::int64_t j = row % ny, k = row / ny;
+      const float fy = cy.frac[j], fz = cz.frac[k];
+      const std::int64_t yz = cy.base[j] * coarse.dims[0] + cz.base[k] * coarse.dims[0] * coarse.dims[1];
+      float* o = &out[static_cast<std::size_t>(nx * row) * components];
+      for (std::int64_t i = 0; i < nx; ++i, o += components) {
+        const float fx = cx.frac[i];
+        const std::int64_t v = cx.base[i] + yz;
+        for (int c = 0; c < components; ++c) {
+          auto at = [&](std::int64_t w) { return data[static_cast<std::size_t>(w) * components + c]; };
+          const float x00 = at(v) + fx * (at(v + sx) - at(v)), x10 = at(v + sy) + fx * (at(v + sy + sx) - at(v + sy));
+          const float x01 = at(v + sz) + fx * (at(v + sz + sx) - at(v + sz)),
+                      x11 = at(v + sz + sy) + fx * (at(v + sz + sy + sx) - at(v + sz + sy));
+          const float y0 = x00 + fy * (x10 - x00), y1 = x01 + fy * (x11 - x01);
+          o[c] = y0 + fz * (y1 - y0);
         }
       }
     }
