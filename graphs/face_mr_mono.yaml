@@ -13,7 +13,11 @@ inputs:
   atlas_mesh:    {type: mesh, doc: "calibrated atlas FE mesh, mm, with a skin node set", default: atlas/out/face_atlas.vtu}
   patient_image: {type: image, doc: "patient head MR (T1)", default: ../../shared/data/mr/seg3d_t1.nii.gz}
 nodes:
-  register:      {graph: register_mono.yaml, in: {fixed: atlas_image, moving: patient_image}}
+  # lambda 80, not register_mono's 20: a mesh needs a smoother field than an image overlap does. On
+  # seg3d_t1 / icbm152ext at 20 the JR 0.6-0.8 bin lost 3.9 / 2.7 points against the atlas; at 80 every
+  # bin is within 1.8 / 1.2 points and the skin error is 0.43 / 0.89 mm (0.37 / 0.77 at 20).
+  register:      {graph: register_mono.yaml, in: {fixed: atlas_image, moving: patient_image},
+                  params: {"ffd1.lambda": 80, "ffd2.lambda": 80, "ffd3.lambda": 80}}
   warp:          {type: mesh.warp, in: {mesh: atlas_mesh, transform: register.transform}, params: {outside: keep}}
   quality:       {type: mesh.quality, in: {mesh: warp.mesh, atlas: atlas_mesh}}
   repair:        {type: mesh.repair, in: {mesh: warp.mesh}, params: {surface_sets: [skin]}}
