@@ -158,7 +158,8 @@ bool shift_inside(const Window& win, const Shift& s, const Grid& g) {
 }  // namespace
 
 std::vector<float> data_cost(const Image& fixed, const Image& warped, const Image* mask, const Grid& lattice,
-                             const std::vector<std::array<float, 3>>& labels, Metric metric, double support) {
+                             const std::vector<std::array<float, 3>>& labels, Metric metric, double support,
+                             const PmiTable* pmi) {
   const Grid& g = fixed.grid;
   const std::int64_t num_points = lattice.voxel_count();
   const int num_labels = static_cast<int>(labels.size());
@@ -210,8 +211,14 @@ std::vector<float> data_cost(const Image& fixed, const Image& warped, const Imag
             m[i] = sampler.at_index(q, 0.0f);
           }
         }
-        const double c = metric == Metric::Nmi ? window_nmi(f, m, win.weights, *flo, *fhi, *mlo, *mhi)
-                                               : weighted_cost(metric, f, m, win.weights, sum_w);
+        double c;
+        if (pmi) {
+          double s = 0;
+          for (std::size_t i = 0; i < f.size(); ++i) s += win.weights[i] * (*pmi)(f[i], m[i]);
+          c = s / sum_w;
+        } else {
+          c = metric == Metric::Nmi ? window_nmi(f, m, win.weights, *flo, *fhi, *mlo, *mhi) : weighted_cost(metric, f, m, win.weights, sum_w);
+        }
         unary[static_cast<std::size_t>(p * num_labels + l)] = static_cast<float>(c);
       }
     }

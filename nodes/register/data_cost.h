@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "nodes/register/metric.h"
+#include "nodes/register/pmi.h"
 #include "nodes/types/image.h"
 
 namespace mf::nodes::registration {
@@ -17,7 +18,9 @@ namespace mf::nodes::registration {
 /// the texture that fixes its motion along the edge (the aperture problem). `fixed`, `warped` and `mask`
 /// share one grid. Control points whose window holds too few voxels (< 8) get zero cost for every label,
 /// so the smoothness alone decides them. Parallel over control points.
+/// With `pmi`, `metric` is ignored and the cost is the window's weighted mean of pmi(fixed, warped).
 std::vector<float> data_cost(const Image& fixed, const Image& warped, const Image* mask, const Grid& lattice,
-                             const std::vector<std::array<float, 3>>& labels, Metric metric, double support = 0.5);
+                             const std::vector<std::array<float, 3>>& labels, Metric metric, double support = 0.5,
+                             const PmiTable* pmi = nullptr);
 
 }  // namespace mf::nodes::registration

@@ -118,7 +118,9 @@ FfdLevelOut ffd_level_run(const FfdLevelIn& in, const FfdLevelParams& p, const C
   if (!(*mmx > *mmn)) throw Error("the moving image has no contrast (every voxel is " + std::to_string(*mmn) + ")",
                                   "check that the right file is connected to `moving`");
   check_lattice(in.fixed->grid, p.spacing_mm);
-  const Metric metric = metric_from_name(p.metric);
+  // "mi" scores windows by pointwise MI under the level's global histogram; its level-wide figure is NMI.
+  const bool pointwise_mi = p.metric == "mi";
+  const Metric metric = pointwise_mi ? Metric::Nmi : metric_from_name(p.metric);
   const Grid lattice = covering_lattice(in.fixed->grid, p.spacing_mm);
   std::shared_ptr<const Transform> total = in.init ? in.init : std::make_shared<Transform>();
   check_incoming(*total, lattice);
@@ -128,7 +130,7 @@ FfdLevelOut ffd_level_run(const FfdLevelIn& in, const FfdLevelParams& p, const C
   // is biased enough to move a correct affine (realreg case D, identity truth: mean |u| in the brain 0.22 mm
   // after the affine, 1.0 mm after the 40 mm level at spacing/5; 0.32 mm at spacing/10, 0.30 mm at
   // spacing/20, which on case A's 0.8 mm grid costs twice the time for the same head Dice).
-  const double divisor = metric == Metric::Nmi ? 10 : 5;
+  const double divisor = metric == Metric::Nmi && !pointwise_mi ? 10 : 5;
   const double working = p.working_spacing_mm > 0 ? p.working_spacing_mm : std::max(fixed_min_spacing, p.spacing_mm / divisor);
   const WorkingImages w = working_images(in, working);
   // The incoming chain (tens of B-spline elements) sampled exactly every two working voxels and
@@ -160,7 +162,9 @@ FfdLevelOut ffd_level_run(const FfdLevelIn& in, const FfdLevelParams& p, const C
     Mrf mrf;
     mrf.graph = graph;
     mrf.num_labels = static_cast<int>(labels.size());
-    mrf.unary = data_cost(w.fixed, warped_w, w.mask.get(), lattice, labels, metric, p.support);
+    std::unique_ptr<PmiTable> pmi;
+    if (pointwise_mi) pmi = std::make_unique<PmiTable>(w.fixed, warped_w, w.mask.get());
+    mrf.unary = data_cost(w.fixed, warped_w, w.mask.get(), lattice, labels, metric, p.support, pmi.get());
     DisplacementPairwise pair;
     pair.labels = labels;
     pair.node_offset = nonrigid_offsets(*total, lattice);
@@ -215,7 +219,8 @@ NodeType ffd_level_node() {
       .param("max_displacement", &FfdLevelParams::max_displacement, "", in_range(0.01, 0.403),
              "first cycle's label range as a fraction of the spacing (below 1/2.48: each FFD is diffeomorphic)")
       .param("lambda", &FfdLevelParams::lambda, "", at_least(0.0), "smoothness weight on |u_p - u_q|^2 / spacing^2")
-      .choice("metric", &FfdLevelParams::metric, {"sad", "ssd", "ncc", "nmi"}, "data cost per control-point cell")
+      .choice("metric", &FfdLevelParams::metric, {"sad", "ssd", "ncc", "nmi", "mi"},
+              "data cost per control-point cell; mi: pointwise MI under the level's global joint histogram")
       .choice("solver", &FfdLevelParams::solver, {"trws", "tree"}, "TRW-S on the grid, or exact DP on its spanning tree")
       .param("support", &FfdLevelParams::support, "", in_range(0.5, 2.0),
              "half-width of each control point's data window in spacings, B-spline weighted (0.5: its cell)")

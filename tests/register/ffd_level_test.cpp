@@ -1,10 +1,12 @@
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 
 #include "framework/error.h"
 #include "nodes/image/phantom.h"
 #include "nodes/register/ffd_level.h"
+#include "nodes/register/pmi.h"
 #include "nodes/transform/jacobian.h"
 
 using namespace mf;
@@ -68,6 +70,41 @@ TEST_CASE("register.ffd_level reduces the metric and the field error on a known-
   const auto finer = registration::ffd_level_run({pair.fixed, pair.moving, out.transform, nullptr}, p, null_context());
   CHECK(mean_field_error(pair, *finer.transform) < after);
   CHECK(finer.transform->elements.size() == 10);
+}
+
+TEST_CASE("register.ffd_level with pointwise MI registers a pair whose intensities are inverted") {
+  const Pair pair = known_field_pair();
+  // Another "modality": the moving image's intensities reversed, so SAD would pull the wrong way.
+  auto inverted = std::make_shared<Image>(*pair.moving);
+  for (float& v : inverted->data) v = 2.0f - 1.5f * v;
+  const Pair multi{pair.fixed, inverted, pair.truth};
+  registration::FfdLevelParams p;
+  p.spacing_mm = 24;
+  p.metric = "mi";
+  p.lambda = 1;
+  const auto identity = std::make_shared<Transform>();
+  const auto out = registration::ffd_level_run({multi.fixed, multi.moving, identity, nullptr}, p, null_context());
+  const double before = mean_field_error(multi, *identity), after = mean_field_error(multi, *out.transform);
+  INFO("field error " << before << " -> " << after << " mm");
+  CHECK(after < 0.75 * before);
+  CHECK(out.stats->get("metric_after").value() < out.stats->get("metric_before").value());  // global NMI, lower is better
+  CHECK(out.stats->get("fold_fraction").value() == 0);
+}
+
+TEST_CASE("the pointwise MI table favours the intensity pairs the images share, and averages to -MI") {
+  const Pair pair = known_field_pair();
+  auto inverted = std::make_shared<Image>(*pair.fixed);
+  for (float& v : inverted->data) v = 2.0f - 1.5f * v;
+  const registration::PmiTable pmi(*pair.fixed, *inverted, nullptr);
+  const auto [lo, hi] = std::minmax_element(pair.fixed->data.begin(), pair.fixed->data.end());
+  // Background with background and object with object cost less than the crossed pairs.
+  const float f_bg = *lo, f_obj = *hi, m_bg = 2.0f - 1.5f * f_bg, m_obj = 2.0f - 1.5f * f_obj;
+  CHECK(pmi(f_bg, m_bg) < pmi(f_bg, m_obj));
+  CHECK(pmi(f_obj, m_obj) < pmi(f_obj, m_bg));
+  double mean = 0;
+  for (std::size_t v = 0; v < pair.fixed->data.size(); ++v) mean += pmi(pair.fixed->data[v], inverted->data[v]);
+  mean /= static_cast<double>(pair.fixed->data.size());
+  CHECK(mean < -0.1);  // -MI of two images in one-to-one correspondence: clearly below 0 (independence)
 }
 
 TEST_CASE("register.ffd_level with the tree solver also registers, at an energy no lower than TRW-S's") {
