@@ -1,6 +1,7 @@
 // Drawing for the HTML report: PNG and base64 encoding, the graph (Graphviz or a layered layout) and the
 // timeline as SVG.
 #include "framework/html_report.h"
+#include "framework/markup.h"
 
 #include <algorithm>
 #include <array>
@@ -16,7 +17,6 @@
 #include <sstream>
 #include <sys/wait.h>
 #include <unistd.h>
-
 
 extern char** environ;
 
@@ -198,11 +198,11 @@ std::string layered_svg(const RunReport& r) {
     s << "<g><rect x=\"" << x_of(i) << "\" y=\"" << y_of(i) << "\" width=\"" << bw << "\" height=\"" << bh
       << "\" rx=\"6\" fill=\"" << l.fills[i] << "\" stroke=\"#333\"/>"
       << "<text x=\"" << x_of(i) + bw / 2 << "\" y=\"" << y_of(i) + (nl == std::string::npos ? 24 : 17)
-      << "\" text-anchor=\"middle\" font-weight=\"bold\">" << html_escape(l.labels[i].substr(0, nl)) << "</text>";
+      << "\" text-anchor=\"middle\" font-weight=\"bold\">" << escape_markup(l.labels[i].substr(0, nl)) << "</text>";
     if (nl != std::string::npos) {
       std::string rest = l.labels[i].substr(nl + 1);
       std::replace(rest.begin(), rest.end(), '\n', ' ');
-      s << "<text x=\"" << x_of(i) + bw / 2 << "\" y=\"" << y_of(i) + 32 << "\" text-anchor=\"middle\">" << html_escape(rest) << "</text>";
+      s << "<text x=\"" << x_of(i) + bw / 2 << "\" y=\"" << y_of(i) + 32 << "\" text-anchor=\"middle\">" << escape_markup(rest) << "</text>";
     }
     s << "</g>\n";
   }
@@ -266,20 +266,6 @@ std::string base64(const std::string& bytes) {
   return out;
 }
 
-std::string html_escape(const std::string& text) {
-  std::string out;
-  for (char c : text) {
-    switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
-    }
-  }
-  return out;
-}
-
 std::string report_dot(const RunReport& r) {
   const Layout l = layout_of(r);
   std::ostringstream s;
@@ -333,9 +319,9 @@ std::string timeline_svg(const RunReport& r) {
     const std::string label = n.id + (r.variants.size() > 1 && n.variants.size() == 1 ? " [" + n.variants.front() + "]" : "");
     char secs[32];
     std::snprintf(secs, sizeof secs, "%.3f s", n.seconds);
-    s << "<g class=\"bar " << status_name(n.status) << "\"><title>" << html_escape(n.id) << " (" << html_escape(n.type) << "): "
+    s << "<g class=\"bar " << status_name(n.status) << "\"><title>" << escape_markup(n.id) << " (" << escape_markup(n.type) << "): "
       << status_name(n.status) << ", start " << n.started << " s, " << secs << "</title>"
-      << "<text x=\"" << label_w - 6 << "\" y=\"" << y + 12 << "\" text-anchor=\"end\">" << html_escape(label) << "</text>"
+      << "<text x=\"" << label_w - 6 << "\" y=\"" << y + 12 << "\" text-anchor=\"end\">" << escape_markup(label) << "</text>"
       << "<rect x=\"" << x << "\" y=\"" << y + 2 << "\" width=\"" << w << "\" height=\"" << row_h - 5 << "\" fill=\"" << fill
       << "\" stroke=\"#333\" stroke-width=\"0.5\"/>"
       << "<text x=\"" << x + w + 4 << "\" y=\"" << y + 12 << "\" fill=\"#555\">"

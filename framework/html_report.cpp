@@ -1,5 +1,6 @@
 // The HTML report of a run and of a cohort: sections of tables, SVG drawings and inline pictures.
 #include "framework/html_report.h"
+#include "framework/markup.h"
 
 #include <algorithm>
 #include <cmath>
@@ -51,8 +52,8 @@ std::string picture_html(const Picture& p, int max_side, bool caption = true) {
     s << "\"/>";
   }
   s << "</svg>";
-  if (caption) s << "<figcaption>" << html_escape(p.caption) << "</figcaption>";
-  else s << "<title>" << html_escape(p.caption) << "</title>";
+  if (caption) s << "<figcaption>" << escape_markup(p.caption) << "</figcaption>";
+  else s << "<title>" << escape_markup(p.caption) << "</title>";
   s << "</figure>";
   return s.str();
 }
@@ -89,18 +90,18 @@ std::string comparison_html(const RunReport& r) {
   if (!c.constant.empty()) {
     s << "<p class=\"muted\">Same in all " << c.variants.size() << " variants: ";
     for (std::size_t i = 0; i < c.constant.size(); ++i)
-      s << (i ? ", " : "") << html_escape(c.constant[i]) << " = " << fmt(*c.value(c.variants.front(), c.constant[i]));
+      s << (i ? ", " : "") << escape_markup(c.constant[i]) << " = " << fmt(*c.value(c.variants.front(), c.constant[i]));
     s << "</p>\n";
   }
   if (c.varying.empty()) return s.str() + "<p>No scalar differs between the variants.</p>\n";
   s << "<div class=\"wide\"><table class=\"comparison\"><tr><th class=\"l\">variant</th>";
   for (const auto& col : c.varying) {
     auto b = c.better.find(col);
-    s << "<th>" << html_escape(col) << (b == c.better.end() ? "" : b->second == "higher" ? " &uarr;" : " &darr;") << "</th>";
+    s << "<th>" << escape_markup(col) << (b == c.better.end() ? "" : b->second == "higher" ? " &uarr;" : " &darr;") << "</th>";
   }
   s << "</tr>\n";
   for (const auto& v : c.variants) {
-    s << "<tr><td class=\"l\">" << html_escape(v) << "</td>";
+    s << "<tr><td class=\"l\">" << escape_markup(v) << "</td>";
     for (const auto& col : c.varying) {
       const double* x = c.value(v, col);
       auto b = c.best.find(col);
@@ -146,7 +147,7 @@ std::string comparison_html(const RunReport& r) {
       auto py = [&](double y) { return T + (1 - (y - y0) / (y1 - y0)) * (H - T - B); };
       s << "<svg xmlns=\"http://www.w3.org/2000/svg\" class=\"sweep\" width=\"" << W << "\" height=\"" << H
         << "\" font-family=\"Helvetica,Arial,sans-serif\" font-size=\"10\"><text x=\"" << W / 2 << "\" y=\"12\" text-anchor=\"middle\">"
-        << html_escape(col) << "</text><polyline fill=\"none\" stroke=\"#4682b4\" stroke-width=\"1.5\" points=\"";
+        << escape_markup(col) << "</text><polyline fill=\"none\" stroke=\"#4682b4\" stroke-width=\"1.5\" points=\"";
       for (const auto& p : pts) s << px(p.first) << "," << py(p.second) << " ";
       s << "\"/>";
       for (const auto& p : pts) s << "<circle cx=\"" << px(p.first) << "\" cy=\"" << py(p.second) << "\" r=\"2.5\" fill=\"#4682b4\"/>";
@@ -154,7 +155,7 @@ std::string comparison_html(const RunReport& r) {
         << "<text x=\"" << L - 4 << "\" y=\"" << py(y0) << "\" text-anchor=\"end\">" << fmt(y0) << "</text>"
         << "<text x=\"" << px(x0) << "\" y=\"" << H - 14 << "\" text-anchor=\"middle\">" << fmt(x0) << "</text>"
         << "<text x=\"" << px(x1) << "\" y=\"" << H - 14 << "\" text-anchor=\"middle\">" << fmt(x1) << "</text>"
-        << "<text x=\"" << (L + W) / 2 << "\" y=\"" << H - 3 << "\" text-anchor=\"middle\">" << html_escape(key) << "</text></svg>\n";
+        << "<text x=\"" << (L + W) / 2 << "\" y=\"" << H - 3 << "\" text-anchor=\"middle\">" << escape_markup(key) << "</text></svg>\n";
     }
     s << "</div>\n";
   }
@@ -198,8 +199,8 @@ std::string tables_html(const RunReport& r, const HtmlOptions& o) {
     if (numeric && vmax > 0) {
       const double W = 60.0 + nrows * (found.size() * 16 + 14), H = 190, B = 34, T = 20;
       s << "<svg xmlns=\"http://www.w3.org/2000/svg\" class=\"histogram\" width=\"" << W << "\" height=\"" << H
-        << "\" font-family=\"Helvetica,Arial,sans-serif\" font-size=\"10\"><text x=\"40\" y=\"12\">" << html_escape(header[value_col])
-        << " by " << html_escape(header[0]) << "</text>";
+        << "\" font-family=\"Helvetica,Arial,sans-serif\" font-size=\"10\"><text x=\"40\" y=\"12\">" << escape_markup(header[value_col])
+        << " by " << escape_markup(header[0]) << "</text>";
       for (std::size_t k = 0; k < nrows; ++k) {
         const double gx = 44 + k * (found.size() * 16 + 14);
         for (std::size_t f = 0; f < found.size(); ++f) {
@@ -210,24 +211,24 @@ std::string tables_html(const RunReport& r, const HtmlOptions& o) {
           }
           const double h = (H - T - B) * v / vmax;
           s << "<rect x=\"" << gx + f * 16 << "\" y=\"" << H - B - h << "\" width=\"14\" height=\"" << h << "\" fill=\""
-            << kColours[f % 6] << "\"><title>" << html_escape(found[f].label) << ": " << v << "</title></rect>";
+            << kColours[f % 6] << "\"><title>" << escape_markup(found[f].label) << ": " << v << "</title></rect>";
         }
         s << "<text x=\"" << gx + found.size() * 8 << "\" y=\"" << H - B + 12 << "\" text-anchor=\"middle\">"
-          << html_escape(found.front().rows.at(k + 1).at(0)) << "</text>";
+          << escape_markup(found.front().rows.at(k + 1).at(0)) << "</text>";
       }
       for (std::size_t f = 0; f < found.size(); ++f)
         s << "<rect x=\"" << 44 + f * 150 << "\" y=\"" << H - 12 << "\" width=\"10\" height=\"10\" fill=\"" << kColours[f % 6]
-          << "\"/><text x=\"" << 58 + f * 150 << "\" y=\"" << H - 3 << "\">" << html_escape(found[f].label) << "</text>";
+          << "\"/><text x=\"" << 58 + f * 150 << "\" y=\"" << H - 3 << "\">" << escape_markup(found[f].label) << "</text>";
       s << "</svg>\n";
     }
     s << "<table><tr>";
-    for (const auto& h : header) s << "<th>" << html_escape(h) << "</th>";
+    for (const auto& h : header) s << "<th>" << escape_markup(h) << "</th>";
     s << "<th class=\"l\">from</th></tr>\n";
     for (const auto& f : found)
       for (std::size_t k = 1; k < f.rows.size(); ++k) {
         s << "<tr>";
-        for (const auto& cell : f.rows[k]) s << "<td>" << html_escape(cell) << "</td>";
-        s << "<td class=\"l\">" << html_escape(f.label) << "</td></tr>\n";
+        for (const auto& cell : f.rows[k]) s << "<td>" << escape_markup(cell) << "</td>";
+        s << "<td class=\"l\">" << escape_markup(f.label) << "</td></tr>\n";
       }
     s << "</table>\n";
   }
@@ -239,32 +240,32 @@ std::string node_html(const NodeRecord& n, const RunReport& r, const HtmlOptions
   const std::string status = status_name(n.status);
   char secs[32];
   std::snprintf(secs, sizeof secs, "%.3f s", n.seconds);
-  s << "<details class=\"node\"" << (n.status == NodeStatus::Failed ? " open" : "") << "><summary><b>" << html_escape(n.id) << "</b> ("
-    << html_escape(n.type) << " v" << n.version << ") " << status_span(status) << " " << secs;
+  s << "<details class=\"node\"" << (n.status == NodeStatus::Failed ? " open" : "") << "><summary><b>" << escape_markup(n.id) << "</b> ("
+    << escape_markup(n.type) << " v" << n.version << ") " << status_span(status) << " " << secs;
   if (r.variants.size() > 1 && n.variants.size() < r.variants.size()) {
     s << " <span class=\"muted\">[";
-    for (std::size_t k = 0; k < n.variants.size(); ++k) s << (k ? ", " : "") << html_escape(n.variants[k]);
+    for (std::size_t k = 0; k < n.variants.size(); ++k) s << (k ? ", " : "") << escape_markup(n.variants[k]);
     s << "]</span>";
   }
   s << "</summary>\n";
-  if (!n.error.empty()) s << "<p class=\"error\">error: " << html_escape(n.error) << (n.help.empty() ? "" : "\nhelp: " + html_escape(n.help)) << "</p>\n";
-  if (!n.note.empty()) s << "<p class=\"muted\">" << html_escape(n.note) << "</p>\n";
-  for (const auto& w : n.warnings) s << "<p class=\"error\">warning: " << html_escape(w) << "</p>\n";
+  if (!n.error.empty()) s << "<p class=\"error\">error: " << escape_markup(n.error) << (n.help.empty() ? "" : "\nhelp: " + escape_markup(n.help)) << "</p>\n";
+  if (!n.note.empty()) s << "<p class=\"muted\">" << escape_markup(n.note) << "</p>\n";
+  for (const auto& w : n.warnings) s << "<p class=\"error\">warning: " << escape_markup(w) << "</p>\n";
   if (!n.params.empty()) {
     s << "<table class=\"params\"><tr><th class=\"l\">param</th><th class=\"l\">value</th></tr>";
-    for (const auto& [k, v] : n.params) s << "<tr><td class=\"l\">" << html_escape(k) << "</td><td class=\"l\">" << html_escape(v) << "</td></tr>";
+    for (const auto& [k, v] : n.params) s << "<tr><td class=\"l\">" << escape_markup(k) << "</td><td class=\"l\">" << escape_markup(v) << "</td></tr>";
     s << "</table>\n";
   }
   if (!n.numbers.empty()) {
     s << "<table class=\"scalars\"><tr><th class=\"l\">scalar</th><th>value</th><th class=\"l\">unit</th></tr>";
     for (const auto& num : n.numbers)
-      s << "<tr><td class=\"l\">" << html_escape(num.name) << "</td><td>" << fmt(num.value) << "</td><td class=\"l\">" << html_escape(num.unit)
+      s << "<tr><td class=\"l\">" << escape_markup(num.name) << "</td><td>" << fmt(num.value) << "</td><td class=\"l\">" << escape_markup(num.unit)
         << "</td></tr>";
     s << "</table>\n";
   }
   for (std::size_t p = 0; p < n.summaries.size(); ++p) {
-    s << "<p class=\"muted\">" << html_escape(p < n.output_names.size() ? n.output_names[p] : "output " + std::to_string(p)) << ": "
-      << html_escape(n.summaries[p]) << "</p>\n";
+    s << "<p class=\"muted\">" << escape_markup(p < n.output_names.size() ? n.output_names[p] : "output " + std::to_string(p)) << ": "
+      << escape_markup(n.summaries[p]) << "</p>\n";
     for (const auto& pic : pictures_of(n, p, o)) s << picture_html(pic, 220);
   }
   s << "</details>\n";
@@ -297,8 +298,8 @@ std::string overlays_html(const RunReport& r, const HtmlOptions& o) {
           continue;
         }
         if (pics.empty()) continue;
-        s << "<p>" << html_escape(r.nodes[i].id + "." + r.nodes[i].output_names[p]) << " over "
-          << html_escape(base->id + "." + base->output_names[base_port]) << "</p>\n";
+        s << "<p>" << escape_markup(r.nodes[i].id + "." + r.nodes[i].output_names[p]) << " over "
+          << escape_markup(base->id + "." + base->output_names[base_port]) << "</p>\n";
         for (const auto& pic : pics) s << picture_html(pic, 300);
       }
   const auto body = s.str();
@@ -316,9 +317,9 @@ std::string output_pictures_html(const RunReport& r, const HtmlOptions& o) {
         if (n.outputs[p] == out.digest) {
           const auto pics = pictures_of(n, p, o);
           if (pics.empty()) continue;
-          s << "<div class=\"output\"><p><b>" << html_escape(out.name) << "</b>" << (r.variants.size() > 1 ? " [" + html_escape(out.variant) + "]" : "")
-            << " <span class=\"muted\">" << html_escape(n.id + "." + (p < n.output_names.size() ? n.output_names[p] : "")) << ": "
-            << html_escape(p < n.summaries.size() ? n.summaries[p] : "") << "</span></p>";
+          s << "<div class=\"output\"><p><b>" << escape_markup(out.name) << "</b>" << (r.variants.size() > 1 ? " [" + escape_markup(out.variant) + "]" : "")
+            << " <span class=\"muted\">" << escape_markup(n.id + "." + (p < n.output_names.size() ? n.output_names[p] : "")) << ": "
+            << escape_markup(p < n.summaries.size() ? n.summaries[p] : "") << "</span></p>";
           for (const auto& pic : pics) s << picture_html(pic, 240);
           s << "</div>\n";
           p = n.outputs.size();
@@ -334,10 +335,10 @@ std::string report_html(const RunReport& r, const HtmlOptions& o) {
   std::map<std::string, int> counts;
   for (const auto& n : r.nodes) ++counts[status_name(n.status)];
   std::ostringstream s;
-  s << "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>morphflow: " << html_escape(fs::path(r.graph_file).filename().string())
+  s << "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>morphflow: " << escape_markup(fs::path(r.graph_file).filename().string())
     << "</title>\n" << kStyle << "</head><body>\n"
-    << "<h1>" << html_escape(fs::path(r.graph_file).filename().string()) << " " << status_span(r.ok() ? "ran" : "failed") << "</h1>\n"
-    << "<p class=\"muted\">" << html_escape(r.graph_file) << "<br>";
+    << "<h1>" << escape_markup(fs::path(r.graph_file).filename().string()) << " " << status_span(r.ok() ? "ran" : "failed") << "</h1>\n"
+    << "<p class=\"muted\">" << escape_markup(r.graph_file) << "<br>";
   char total[64];
   std::snprintf(total, sizeof total, "%.3f s", r.total_seconds);
   s << r.nodes.size() << " nodes (";
@@ -357,14 +358,14 @@ std::string report_html(const RunReport& r, const HtmlOptions& o) {
   if (!r.outputs.empty()) {
     s << "<h2>Outputs</h2>\n<table><tr><th class=\"l\">output</th><th class=\"l\">variant</th><th class=\"l\">status</th><th class=\"l\">path</th></tr>\n";
     for (const auto& out : r.outputs)
-      s << "<tr><td class=\"l\">" << html_escape(out.name) << "</td><td class=\"l\">" << html_escape(out.variant) << "</td><td class=\"l\">"
-        << html_escape(out.status) << "</td><td class=\"l\">" << html_escape(out.path) << (out.error.empty() ? "" : " (" + html_escape(out.error) + ")")
+      s << "<tr><td class=\"l\">" << escape_markup(out.name) << "</td><td class=\"l\">" << escape_markup(out.variant) << "</td><td class=\"l\">"
+        << escape_markup(out.status) << "</td><td class=\"l\">" << escape_markup(out.path) << (out.error.empty() ? "" : " (" + escape_markup(out.error) + ")")
         << "</td></tr>\n";
     s << "</table>\n";
   }
   if (!r.warnings.empty()) {
     s << "<h2>Warnings</h2>\n";
-    for (const auto& w : r.warnings) s << "<p class=\"error\">" << html_escape(w) << "</p>\n";
+    for (const auto& w : r.warnings) s << "<p class=\"error\">" << escape_markup(w) << "</p>\n";
   }
   s << "</body></html>\n";
   return s.str();
@@ -372,17 +373,17 @@ std::string report_html(const RunReport& r, const HtmlOptions& o) {
 
 std::string cohort_html(const Cohort& cohort, const CohortTable& t, const HtmlOptions& o) {
   std::ostringstream s;
-  s << "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>morphflow cohort: " << html_escape(cohort.dir.filename().string())
-    << "</title>\n" << kStyle << "</head><body>\n<h1>Cohort " << html_escape(cohort.dir.string()) << "</h1>\n<p class=\"muted\">graph "
-    << html_escape(cohort.graph.string()) << "<br>manifest " << html_escape(cohort.manifest.string()) << "<br>" << t.ids.size()
+  s << "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>morphflow cohort: " << escape_markup(cohort.dir.filename().string())
+    << "</title>\n" << kStyle << "</head><body>\n<h1>Cohort " << escape_markup(cohort.dir.string()) << "</h1>\n<p class=\"muted\">graph "
+    << escape_markup(cohort.graph.string()) << "<br>manifest " << escape_markup(cohort.manifest.string()) << "<br>" << t.ids.size()
     << " subjects done, " << t.failures.size() << " not</p>\n<h2>Subjects</h2>\n<div class=\"wide\"><table class=\"cohort\"><tr><th class=\"l\">id</th><th>picture</th>";
-  for (const auto& c : t.columns) s << "<th>" << html_escape(c) << "</th>";
+  for (const auto& c : t.columns) s << "<th>" << escape_markup(c) << "</th>";
   s << "</tr>\n";
   for (const auto& id : t.ids) {
     s << "<tr class=\"subject\"><td class=\"l\">";
     const fs::path page = cohort.dir / id / "report.html";
-    if (fs::exists(page)) s << "<a href=\"" << html_escape(id) << "/report.html\">" << html_escape(id) << "</a>";
-    else s << html_escape(id);
+    if (fs::exists(page)) s << "<a href=\"" << escape_markup(id) << "/report.html\">" << escape_markup(id) << "</a>";
+    else s << escape_markup(id);
     s << "</td><td>";
     // The thumbnail: the first picture of the first graph output that has one (else of any node output).
     try {
@@ -451,11 +452,11 @@ std::string cohort_html(const Cohort& cohort, const CohortTable& t, const HtmlOp
   if (!t.failures.empty()) {
     s << "<h2>Not done</h2>\n<ul>\n";
     for (const auto& f : t.failures) {
-      s << "<li class=\"failure\"><b>" << html_escape(f.id) << "</b>: " << status_span(subject_state_name(f.state) == std::string("failed") ? "failed" : "pending")
-        << " " << html_escape(subject_state_name(f.state));
-      if (!f.failed_node.empty()) s << " at node '" << html_escape(f.failed_node) << "' (" << html_escape(f.failed_type) << ")";
-      if (!f.error.empty()) s << ": " << html_escape(f.error.substr(0, f.error.find('\n')));
-      if (f.state == SubjectState::Failed) s << " <span class=\"muted\">log: " << html_escape(f.log.string()) << "</span>";
+      s << "<li class=\"failure\"><b>" << escape_markup(f.id) << "</b>: " << status_span(subject_state_name(f.state) == std::string("failed") ? "failed" : "pending")
+        << " " << escape_markup(subject_state_name(f.state));
+      if (!f.failed_node.empty()) s << " at node '" << escape_markup(f.failed_node) << "' (" << escape_markup(f.failed_type) << ")";
+      if (!f.error.empty()) s << ": " << escape_markup(f.error.substr(0, f.error.find('\n')));
+      if (f.state == SubjectState::Failed) s << " <span class=\"muted\">log: " << escape_markup(f.log.string()) << "</span>";
       s << "</li>\n";
     }
     s << "</ul>\n";

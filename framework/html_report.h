@@ -46,8 +46,6 @@ struct HtmlOptions {
 /// PNG bytes of an RGB picture (stored deflate blocks: no compression library needed).
 std::string png_bytes(int width, int height, const std::vector<std::uint8_t>& rgb);
 std::string base64(const std::string& bytes);
-/// Escapes text for HTML.
-std::string html_escape(const std::string& text);
 
 /// Graphviz DOT of a run, built from the report alone (its nodes and their input sources).
 std::string report_dot(const RunReport& report);

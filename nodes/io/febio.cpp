@@ -10,6 +10,7 @@
 #include <unordered_map>
 
 #include "framework/error.h"
+#include "framework/markup.h"
 #include "nodes/io/element_order.h"
 #include "nodes/io/text_lines.h"
 #include "nodes/io/volume.h"
@@ -242,22 +243,8 @@ Mesh Reader::read() {
   return mesh;
 }
 
-std::string xml_escape(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
-    }
-  }
-  return out;
-}
-
 void write_list(std::FILE* f, const char* tag, const std::string& name, const std::vector<std::int64_t>& ids) {
-  std::fprintf(f, "\t\t<%s name=\"%s\">", tag, xml_escape(name).c_str());
+  std::fprintf(f, "\t\t<%s name=\"%s\">", tag, escape_markup(name).c_str());
   for (std::size_t i = 0; i < ids.size(); ++i) std::fprintf(f, "%s%lld", i ? "," : "", static_cast<long long>(ids[i] + 1));
   std::fprintf(f, "</%s>\n", tag);
 }
@@ -303,7 +290,7 @@ void write_febio(const Mesh& mesh, const std::filesystem::path& path) {
   for (std::size_t r = 0; r < runs.size(); ++r) {
     const CellType type = mesh.cell_types[runs[r].first];
     std::fprintf(f, "\t\t<Elements type=\"%s\" name=\"%s\">\n",
-                 type == CellType::Hexahedron ? "hex8" : type == CellType::Wedge ? "penta6" : "tet4", xml_escape(run_names[r]).c_str());
+                 type == CellType::Hexahedron ? "hex8" : type == CellType::Wedge ? "penta6" : "tet4", escape_markup(run_names[r]).c_str());
     for (std::size_t c = runs[r].first; c < runs[r].second; ++c) {
       std::vector<std::int64_t> nodes(mesh.connectivity.begin() + mesh.offsets[c], mesh.connectivity.begin() + mesh.offsets[c + 1]);
       if (type == CellType::Wedge) nodes = swap_wedge_handedness(nodes);

@@ -16,6 +16,7 @@
 #include "framework/error.h"
 #include "nodes/io/volume.h"
 #include "nodes/io/vtk_messages.h"
+#include "nodes/io/vtk_xml_write.h"
 #include "nodes/io/vtk_xml_check.h"
 
 namespace mf::nodes::io {
@@ -104,17 +105,7 @@ void write_vtp(const Surface& surface, const std::filesystem::path& path) {
     polys->InsertNextCell(3, ids);
   }
   poly->SetPolys(polys);
-  VtkMessages messages;
-  auto writer = vtkSmartPointer<vtkXMLPolyDataWriter>::New();
-  messages.watch(writer);
-  writer->SetInputData(poly);
-  writer->SetFileName(path.c_str());
-  writer->SetDataModeToAppended();
-  writer->EncodeAppendedDataOff();
-  writer->SetCompressorTypeToZLib();
-  if (writer->Write() != 1 || messages.failed())
-    throw Error("cannot write '" + path.string() + "'" + (messages.failed() ? ": " + messages.errors() : std::string()),
-                "check the disk space and that the folder is writable");
+  write_vtk_xml(vtkSmartPointer<vtkXMLPolyDataWriter>::New(), poly, path);
 }
 
 }  // namespace mf::nodes::io

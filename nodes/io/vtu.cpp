@@ -9,6 +9,7 @@
 #include "nodes/io/volume.h"
 #include "nodes/io/vtk_grid.h"
 #include "nodes/io/vtk_messages.h"
+#include "nodes/io/vtk_xml_write.h"
 #include "nodes/io/vtu_check.h"
 
 namespace mf::nodes::io {
@@ -34,17 +35,7 @@ Mesh read_vtu(const std::filesystem::path& path) {
 void write_vtu(const Mesh& mesh, const std::filesystem::path& path) {
   auto grid = vtkSmartPointer<vtkUnstructuredGrid>::New();
   mesh_to_grid(mesh, grid);
-  VtkMessages messages;
-  auto writer = vtkSmartPointer<vtkXMLUnstructuredGridWriter>::New();
-  messages.watch(writer);
-  writer->SetInputData(grid);
-  writer->SetFileName(path.c_str());
-  writer->SetDataModeToAppended();
-  writer->EncodeAppendedDataOff();
-  writer->SetCompressorTypeToZLib();
-  if (writer->Write() != 1 || messages.failed())
-    throw Error("cannot write '" + path.string() + "'" + (messages.failed() ? ": " + messages.errors() : std::string()),
-                "check the disk space and that the folder is writable");
+  write_vtk_xml(vtkSmartPointer<vtkXMLUnstructuredGridWriter>::New(), grid, path);
 }
 
 }  // namespace mf::nodes::io

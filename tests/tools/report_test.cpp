@@ -4,6 +4,7 @@
 
 #include "../cohort/cohort_fixtures.h"
 #include "framework/html_report.h"
+#include "framework/markup.h"
 #include "framework/report.h"
 #include "nodes/types/mesh.h"
 #include "png_check.h"
@@ -65,7 +66,7 @@ TEST_CASE("base64 gives the RFC 4648 test vectors", "[report][html]") {
   CHECK(base64("fo") == "Zm8=");
   CHECK(base64("foo") == "Zm9v");
   CHECK(base64("foobar") == "Zm9vYmFy");
-  CHECK(html_escape("a<b & \"c\">") == "a&lt;b &amp; &quot;c&quot;&gt;");
+  CHECK(escape_markup("a<b & \"c\">") == "a&lt;b &amp; &quot;c&quot;&gt;");
 }
 
 TEST_CASE("mid slices cut each axis in its middle, superior and anterior up, at the voxels' aspect", "[report][previews]") {
