@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Registration ablations on one known-field phantom (issue 10, benchmark 4): metric (sad, ssd, ncc, nmi) x
+# Registration ablations on one known-field phantom (issue 10, benchmark 4): metric (sad, ssd, ncc, nmi, mi) x
 # lambda (0, 10, 50, 100, 200, 400, 800) on every FFD level of graphs/register_mono.yaml (the thesis's
 # Fig. 6.4 study), scored by the regbench kit's evalfield.py; then solver trws vs tree (energy of the
 # last cycle of each level, and node seconds). One cache for all runs, so the shared prefix (intensity
@@ -29,7 +29,7 @@ field() { echo "$1" | tr '\t' '\n' | grep "^$2=" | cut -d= -f2; }
 
 echo "| metric | lambda | mean / p95 / max error (vox) | min det J |"
 echo "|---|---|---|---|"
-for metric in sad ssd ncc nmi; do
+for metric in sad ssd ncc nmi mi; do
   for lambda in 0 10 50 100 200 400 800; do
     line=$(run "${metric}_$lambda" "metric=$metric" "lambda=$lambda")
     echo "| $metric | $lambda | $(field "$line" meanErr) / $(field "$line" p95Err) / $(field "$line" maxErr) | $(field "$line" jacMin) |"
