@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "framework/context.h"
 #include "framework/error.h"
 
 namespace mf::nodes::mesh {
@@ -12,6 +13,13 @@ namespace {
 
 using P = std::array<double, 3>;
 constexpr int kLeafSize = 4;
+constexpr std::int32_t kParallelBuild = 1 << 14;  // triangles below which a subtree is built on one thread
+
+// Nodes of a subtree over `count` triangles (median splits down to kLeafSize): where a node's right child
+// starts in pre-order, known before its left subtree is built.
+std::int32_t tree_size(std::int32_t count) {
+  return count <= kLeafSize ? 1 : 1 + tree_size(count / 2) + tree_size(count - count / 2);
+}
 
 P sub(const P& a, const P& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
 P add_scaled(const P& a, const P& d, double t) { return {a[0] + t * d[0], a[1] + t * d[1], a[2] + t * d[2]}; }
@@ -108,17 +116,19 @@ SurfaceLocator::SurfaceLocator(const Surface& s) {
   const std::size_t n = s.triangles.size();
   face_normal_.resize(n);
   vertex_normal_.assign(s.points.size(), {0, 0, 0});
-  for (std::size_t t = 0; t < n; ++t) {
-    const auto& tri = s.triangles[t];
-    const P &a = s.points[tri[0]], &b = s.points[tri[1]], &c = s.points[tri[2]];
-    P nf = cross(sub(b, a), sub(c, a));
-    const double len = norm(nf);
-    nf = len > 0 ? P{nf[0] / len, nf[1] / len, nf[2] / len} : P{0, 0, 0};
-    face_normal_[t] = nf;
-    accumulate(vertex_normal_[tri[0]], nf, corner_angle(a, b, c));
-    accumulate(vertex_normal_[tri[1]], nf, corner_angle(b, c, a));
-    accumulate(vertex_normal_[tri[2]], nf, corner_angle(c, a, b));
-  }
+  std::vector<P> angles(n);  // each triangle's corner angles at a, b, c
+  parallel_for(0, static_cast<std::int64_t>(n), 4096, [&](std::int64_t lo, std::int64_t hi) {
+    for (std::int64_t t = lo; t < hi; ++t) {
+      const auto& tri = s.triangles[t];
+      const P &a = s.points[tri[0]], &b = s.points[tri[1]], &c = s.points[tri[2]];
+      P nf = cross(sub(b, a), sub(c, a));
+      const double len = norm(nf);
+      face_normal_[t] = len > 0 ? P{nf[0] / len, nf[1] / len, nf[2] / len} : P{0, 0, 0};
+      angles[t] = {corner_angle(a, b, c), corner_angle(b, c, a), corner_angle(c, a, b)};
+    }
+  });
+  for (std::size_t t = 0; t < n; ++t)
+    for (int k = 0; k < 3; ++k) accumulate(vertex_normal_[s.triangles[t][k]], face_normal_[t], angles[t][k]);
   struct EdgeUse {
     std::int64_t lo, hi;
     std::int32_t triangle;
@@ -146,18 +156,18 @@ SurfaceLocator::SurfaceLocator(const Surface& s) {
     i = j;
   }
 
-  order_.resize(n);
-  std::vector<P> centroids(n);
-  for (std::size_t t = 0; t < n; ++t) {
-    order_[t] = static_cast<std::int32_t>(t);
-    const auto& tri = s.triangles[t];
-    for (int d = 0; d < 3; ++d) centroids[t][d] = (s.points[tri[0]][d] + s.points[tri[1]][d] + s.points[tri[2]][d]) / 3;
-  }
+  std::vector<Item> items(n);
   corners_.resize(n);
-  for (std::size_t t = 0; t < n; ++t)
-    corners_[t] = {s.points[s.triangles[t][0]], s.points[s.triangles[t][1]], s.points[s.triangles[t][2]]};
-  nodes_.reserve(2 * n / kLeafSize + 2);
-  build(0, static_cast<std::int32_t>(n), centroids);
+  for (std::size_t t = 0; t < n; ++t) {
+    const auto& tri = s.triangles[t];
+    corners_[t] = {s.points[tri[0]], s.points[tri[1]], s.points[tri[2]]};
+    for (int d = 0; d < 3; ++d) items[t].centroid[d] = (corners_[t][0][d] + corners_[t][1][d] + corners_[t][2][d]) / 3;
+    items[t].triangle = static_cast<std::int32_t>(t);
+  }
+  nodes_.resize(static_cast<std::size_t>(tree_size(static_cast<std::int32_t>(n))));
+  build(0, 0, static_cast<std::int32_t>(n), items);
+  order_.resize(n);
+  for (std::size_t i = 0; i < n; ++i) order_[i] = items[i].triangle;
   std::vector<std::array<P, 3>> ordered(n);
   for (std::size_t i = 0; i < n; ++i) ordered[i] = corners_[order_[i]];
   corners_ = std::move(ordered);
@@ -165,35 +175,40 @@ SurfaceLocator::SurfaceLocator(const Surface& s) {
   for (std::size_t i = 0; i < n; ++i) vertex_index_[i] = s.triangles[order_[i]];
 }
 
-std::int32_t SurfaceLocator::build(std::int32_t first, std::int32_t count, std::vector<P>& centroids) {
-  const auto id = static_cast<std::int32_t>(nodes_.size());
-  nodes_.push_back({});
+void SurfaceLocator::build(std::int32_t id, std::int32_t first, std::int32_t count, std::vector<Item>& items) {
   Node node;
   node.lo.fill(std::numeric_limits<double>::infinity());
   node.hi.fill(-std::numeric_limits<double>::infinity());
-  P clo = node.lo, chi = node.hi;
-  for (std::int32_t i = first; i < first + count; ++i) {
-    for (const auto& corner : corners_[order_[i]])
-      for (int d = 0; d < 3; ++d) node.lo[d] = std::min(node.lo[d], corner[d]), node.hi[d] = std::max(node.hi[d], corner[d]);
-    const auto& c = centroids[order_[i]];
-    for (int d = 0; d < 3; ++d) clo[d] = std::min(clo[d], c[d]), chi[d] = std::max(chi[d], c[d]);
-  }
   if (count <= kLeafSize) {
+    for (std::int32_t i = first; i < first + count; ++i)
+      for (const auto& corner : corners_[items[i].triangle])
+        for (int d = 0; d < 3; ++d) node.lo[d] = std::min(node.lo[d], corner[d]), node.hi[d] = std::max(node.hi[d], corner[d]);
     node.first = first;
     node.count = count;
     nodes_[id] = node;
-    return id;
+    return;
   }
+  P clo = node.lo, chi = node.hi;
+  for (std::int32_t i = first; i < first + count; ++i)
+    for (int d = 0; d < 3; ++d) clo[d] = std::min(clo[d], items[i].centroid[d]), chi[d] = std::max(chi[d], items[i].centroid[d]);
   int axis = 0;
   for (int d = 1; d < 3; ++d)
     if (chi[d] - clo[d] > chi[axis] - clo[axis]) axis = d;
   const std::int32_t half = count / 2;
-  std::nth_element(order_.begin() + first, order_.begin() + first + half, order_.begin() + first + count,
-                   [&](std::int32_t x, std::int32_t y) { return centroids[x][axis] < centroids[y][axis]; });
-  node.left = build(first, half, centroids);
-  node.right = build(first + half, count - half, centroids);
+  std::nth_element(items.begin() + first, items.begin() + first + half, items.begin() + first + count,
+                   [axis](const Item& x, const Item& y) { return x.centroid[axis] < y.centroid[axis]; });
+  node.left = id + 1;
+  node.right = id + 1 + tree_size(half);
+  auto child = [&](std::int64_t c) {
+    if (c == 0) build(node.left, first, half, items);
+    else build(node.right, first + half, count - half, items);
+  };
+  // The two halves own disjoint items and node ranges: large ones are built at once.
+  if (count >= kParallelBuild) parallel_for(0, 2, 1, [&](std::int64_t lo, std::int64_t hi) { for (auto c = lo; c < hi; ++c) child(c); });
+  else child(0), child(1);
+  for (const std::int32_t c : {node.left, node.right})
+    for (int d = 0; d < 3; ++d) node.lo[d] = std::min(node.lo[d], nodes_[c].lo[d]), node.hi[d] = std::max(node.hi[d], nodes_[c].hi[d]);
   nodes_[id] = node;
-  return id;
 }
 
 SurfaceHit SurfaceLocator::nearest(const P& p) const {

@@ -45,7 +45,12 @@ class SurfaceLocator {
     std::int32_t first = 0, count = 0;  ///< leaf: triangles order_[first .. first+count); inner: count 0
     std::int32_t left = -1, right = -1;
   };
-  std::int32_t build(std::int32_t first, std::int32_t count, std::vector<std::array<double, 3>>& centroids);
+  struct Item {
+    std::array<double, 3> centroid;
+    std::int32_t triangle;
+  };
+  /// Builds the subtree over items[first, first + count) into nodes_[id, id + its size) in pre-order.
+  void build(std::int32_t id, std::int32_t first, std::int32_t count, std::vector<Item>& items);
 
   std::vector<Node> nodes_;
   std::vector<std::int32_t> order_;                       ///< BVH position -> triangle index
