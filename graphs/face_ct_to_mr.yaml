@@ -18,8 +18,11 @@ nodes:
   quality:       {type: mesh.quality, in: {mesh: warp.mesh, atlas: atlas_mesh}}
   repair:        {type: mesh.repair, in: {mesh: warp.mesh}, params: {surface_sets: [skin, bone]}}
   final_quality: {type: mesh.quality, in: {mesh: repair.mesh, atlas: atlas_mesh}}
-  # Evaluation only: the patient's skin (threshold for seg3d_t1's 0..512 range; --set for another patient).
-  patient_skin:  {type: image.isosurface, in: {image: patient_image}, params: {threshold: 45, sigma_mm: 1, close_at_border: false}}
+  # Evaluation only: the patient's skin. The CT atlas's skin is at -300 HU, halfway between air and soft
+  # tissue, so the MR skin is taken halfway too: half the image's 75th-percentile intensity (seg3d_t1 100,
+  # colin27_t1 42.5; --set for another patient). A near-background level puts the skin a few mm out
+  # (colin27 at 10.5: mean error 3.65 mm, signed -3.4; at 42.5: 1.57 mm, signed -0.1).
+  patient_skin:  {type: image.isosurface, in: {image: patient_image}, params: {threshold: 100, sigma_mm: 1, close_at_border: false}}
   skin_error:    {type: mesh.surface_distance, in: {mesh: final_quality.mesh, surface: patient_skin.surface, within: patient_image},
                   params: {node_set: skin}}
 outputs:
