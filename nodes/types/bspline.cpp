@@ -175,9 +175,7 @@ struct AxisTaps {
 };
 
 AxisTaps axis_taps(const IndexMap& map, const Grid& grid, int axis, std::int64_t lattice_dim) {
-  std::array<double, 3> unit{0, 0, 0};
-  unit[axis] = 1;
-  const double t0 = map(grid.to_world({0, 0, 0}))[axis], dt = map(grid.to_world(unit))[axis] - t0;
+  const auto [t0, dt] = map.along_axis(grid, axis);
   AxisTaps out;
   const auto n = static_cast<std::size_t>(grid.dims[axis]);
   out.index.resize(n);
@@ -194,19 +192,13 @@ AxisTaps axis_taps(const IndexMap& map, const Grid& grid, int axis, std::int64_t
   return out;
 }
 
-bool same_orientation(const Grid& a, const Grid& b) {
-  for (int e = 0; e < 9; ++e)
-    if (std::abs(a.direction[e] - b.direction[e]) > 1e-12) return false;
-  return true;
-}
-
 }  // namespace
 
 std::vector<float> BSplineField::on_grid(const Grid& grid) const {
   const IndexMap map(lattice);
   const std::int64_t g0 = grid.dims[0], g1 = grid.dims[1], g2 = grid.dims[2];
   std::vector<float> out(3 * static_cast<std::size_t>(grid.voxel_count()));
-  if (!same_orientation(grid, lattice)) {
+  if (!grid.same_orientation(lattice)) {
     parallel_for(0, g1 * g2, 4, [&](std::int64_t lo, std::int64_t hi) {
       for (std::int64_t row = lo; row < hi; ++row)
         for (std::int64_t i = 0; i < g0; ++i) {

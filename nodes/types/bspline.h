@@ -31,6 +31,14 @@ struct IndexMap {
     return {inverse[0] * d0 + inverse[1] * d1 + inverse[2] * d2, inverse[3] * d0 + inverse[4] * d1 + inverse[5] * d2,
             inverse[6] * d0 + inverse[7] * d1 + inverse[8] * d2};
   }
+  /// For a `grid` of the mapped grid's orientation: voxel i along `axis` has continuous index
+  /// first + i * step on that axis here, whatever its other indices ({first, step}).
+  std::array<double, 2> along_axis(const Grid& grid, int axis) const {
+    std::array<double, 3> unit{0, 0, 0};
+    unit[axis] = 1;
+    const double first = (*this)(grid.to_world({0, 0, 0}))[axis];
+    return {first, (*this)(grid.to_world(unit))[axis] - first};
+  }
 };
 
 /// The displacement u(x) = sum_ijk B(t0 - i) B(t1 - j) B(t2 - k) c_ijk of a cubic B-spline on a control

@@ -28,6 +28,10 @@ bool Grid::same_geometry(const Grid& o, double tol) const {
   if (dims != o.dims) return false;
   for (int i = 0; i < 3; ++i)
     if (std::abs(spacing[i] - o.spacing[i]) > tol || std::abs(origin[i] - o.origin[i]) > tol) return false;
+  return same_orientation(o, tol);
+}
+
+bool Grid::same_orientation(const Grid& o, double tol) const {
   for (int i = 0; i < 9; ++i)
     if (std::abs(direction[i] - o.direction[i]) > tol) return false;
   return true;

@@ -25,6 +25,8 @@ struct Grid {
   /// Continuous voxel index of a world point.
   std::array<double, 3> to_index(const std::array<double, 3>& xyz) const;
   bool same_geometry(const Grid& other, double tolerance = 1e-6) const;
+  /// Same direction cosines (axes parallel, in the same order): index maps between the grids factor per axis.
+  bool same_orientation(const Grid& other, double tolerance = 1e-12) const;
   void hash(Hasher& h) const;
   void encode(ByteWriter& w) const;
   static Grid decode(ByteReader& r);

@@ -31,9 +31,7 @@ struct AxisCells {
 };
 
 AxisCells axis_cells(const IndexMap& to_coarse, const Grid& fine, std::int64_t coarse_dim, int axis) {
-  std::array<double, 3> unit{0, 0, 0};
-  unit[axis] = 1;
-  const double t0 = to_coarse(fine.to_world({0, 0, 0}))[axis], dt = to_coarse(fine.to_world(unit))[axis] - t0;
+  const auto [t0, dt] = to_coarse.along_axis(fine, axis);
   AxisCells c;
   c.base.resize(static_cast<std::size_t>(fine.dims[axis]));
   c.frac.resize(c.base.size());
@@ -48,9 +46,8 @@ AxisCells axis_cells(const IndexMap& to_coarse, const Grid& fine, std::int64_t c
 }  // namespace
 
 std::vector<float> upsample(const Grid& coarse, const std::vector<float>& data, int components, const Grid& fine) {
-  for (int e = 0; e < 9; ++e)
-    if (std::abs(coarse.direction[e] - fine.direction[e]) > 1e-12)
-      throw Error("upsample: the coarse grid is not oriented as the fine one", "this is a bug: take the coarse grid from sampling_grid");
+  if (!coarse.same_orientation(fine))
+    throw Error("upsample: the coarse grid is not oriented as the fine one", "this is a bug: take the coarse grid from sampling_grid");
   std::vector<float> out(static_cast<std::size_t>(fine.voxel_count()) * components);
   const IndexMap to_coarse(coarse);
   const AxisCells cx = axis_cells(to_coarse, fine, coarse.dims[0], 0), cy = axis_cells(to_coarse, fine, coarse.dims[1], 1),
