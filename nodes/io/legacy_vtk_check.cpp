@@ -442,6 +442,7 @@ void Scanner::run() {
       to_lower(word).rfind("unstructured_grid", 0) != 0)
     return;
   int line = 0;
+  bool seen_points = false;
   while (in_.token(word, &line)) {
     const std::string k = to_lower(word);
     if (k.rfind("field", 0) == 0) {
@@ -449,6 +450,7 @@ void Scanner::run() {
     } else if (k.rfind("points", 0) == 0) {
       const u64 n = count("POINTS", line);
       points_ = n;
+      seen_points = true;
       std::string type;
       if (!in_.token(type)) fail(line, "the file ends in the middle of POINTS");
       if (!data("POINTS " + std::to_string(n) + " " + type, line, type, n, 3)) break;
@@ -460,6 +462,10 @@ void Scanner::run() {
       attributes(count(word, line));
       break;
     } else {
+      // VTK skips an unknown word and may then read CELLS into a grid without points (a null read in
+      // ReadMeshSimple, found by fuzz_legacy_vtk): before POINTS only FIELD, CELLS and CELL_TYPES belong.
+      if (!seen_points)
+        fail(line, "'" + word.substr(0, 40) + "' where the unstructured grid's POINTS section was expected");
       break;
     }
   }
