@@ -101,10 +101,10 @@ bool valid_id(const std::string& id) {
 }
 
 // The graph's inputs, read from a pipeline loaded with placeholder paths would need files; the raw
-// document is enough: names and whether each has a default.
+// document is enough: names and whether each may be left out (it has a default, or is optional).
 struct GraphInputs {
   std::vector<std::string> names;
-  std::set<std::string> with_default;
+  std::set<std::string> may_omit;
 };
 
 GraphInputs graph_inputs(const fs::path& graph) {
@@ -113,7 +113,7 @@ GraphInputs graph_inputs(const fs::path& graph) {
   GraphInputs g;
   for (const auto& in : doc.inputs) {
     g.names.push_back(in.name);
-    if (!in.default_path.empty()) g.with_default.insert(in.name);
+    if (!in.default_path.empty() || in.optional) g.may_omit.insert(in.name);
   }
   return g;
 }
@@ -158,8 +158,8 @@ std::vector<CohortRow> read_manifest(const Registry& registry, const fs::path& g
   }
   if (id_col < 0) diags.push_back({{file, header.front().line, 1}, "the manifest has no 'id' column", "add a column 'id' naming each subject"});
   for (const auto& name : inputs.names)
-    if (!seen.count(name) && !inputs.with_default.count(name))
-      diags.push_back({{file, header.front().line, 1}, "the manifest has no column for graph input '" + name + "', which has no default",
+    if (!seen.count(name) && !inputs.may_omit.count(name))
+      diags.push_back({{file, header.front().line, 1}, "the manifest has no column for graph input '" + name + "', which has no default and is not optional",
                        "add a column '" + name + "' with each subject's file"});
   // The rows: a cell per column, a unique valid id, files that exist.
   std::vector<CohortRow> rows;
@@ -192,8 +192,8 @@ std::vector<CohortRow> read_manifest(const Registry& registry, const fs::path& g
       } else if (seen.count(name) && seen[name] == static_cast<int>(c) &&
                  std::find(inputs.names.begin(), inputs.names.end(), name) != inputs.names.end()) {
         if (cell.text.empty()) {
-          if (!inputs.with_default.count(name))
-            diags.push_back({at, "column '" + name + "' is empty and the graph input has no default", "give this subject's file"});
+          if (!inputs.may_omit.count(name))
+            diags.push_back({at, "column '" + name + "' is empty and the graph input has no default and is not optional", "give this subject's file"});
           continue;
         }
         const fs::path path = fs::path(cell.text).is_absolute() ? fs::path(cell.text) : base / cell.text;

@@ -22,6 +22,9 @@ struct RawParam {
 
 struct InputDecl {
   std::string name, type, doc, default_path;
+  /// `optional: true`: with no file (no default, no --input) the input is absent, and the optional ports
+  /// it feeds are left unconnected (a node's optional mask, say); a required port fed by it is an error.
+  bool optional = false;
   ReadOptions options;
   SourceLoc loc, path_loc;
 };

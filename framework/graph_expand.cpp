@@ -149,6 +149,15 @@ const NodeType* Expander::find_type(const NodeDecl& decl) {
   return type;
 }
 
+bool Expander::absent_input(const Scope& scope, const PortBinding& b, const std::string& port_type, const std::string& who) {
+  if (!scope.absent.count(b.source)) return false;
+  for (const auto& d : scope.doc->inputs)
+    if (d.name == b.source && !d.type.empty() && d.type != port_type)
+      error(b.loc, "type mismatch: input '" + b.port + "' of " + who + " takes " + port_type + " but '" + b.source + "' is " + d.type,
+            "connect an input of type " + port_type);
+  return true;
+}
+
 // Resolves each `in:` binding to a source of the port's type, then reports required ports left open.
 bool Expander::connect_inputs(Scope& scope, const NodeDecl& decl, Instance& inst, const std::string& who) {
   const auto& ports = inst.type->inputs;
@@ -163,6 +172,15 @@ bool Expander::connect_inputs(Scope& scope, const NodeDecl& decl, Instance& inst
       error(b.port_loc, who + " has no input port '" + b.port + "'", did_you_mean(b.port, names, "its inputs are: " + all));
       ok = false;
       bad_port = true;
+      continue;
+    }
+    if (absent_input(scope, b, it->type, who)) {
+      if (it->required) {
+        error(b.loc, "required input '" + b.port + "' of " + who + " is fed by optional graph input '" + b.source +
+                         "', which has no file in this run",
+              "pass --input " + b.source + "=PATH, or give the input a 'default:'");
+        ok = false;
+      }
       continue;
     }
     std::string got;
@@ -225,7 +243,7 @@ bool Expander::bind_param(Scope& scope, const RawParam& p, const ParamSpec& spec
   if (p.from.empty()) return false;  // a binding without 'from': reported by the parser
   Source s = resolve(scope, p.from, p.loc);
   if (s.kind != Source::Kind::NodeOutput) {
-    if (s.kind == Source::Kind::GraphInput)
+    if (s.kind == Source::Kind::GraphInput || scope.absent.count(p.from))
       error(p.loc, "param '" + p.name + "' is bound to a graph input", "bind it to a node's scalars output: {from: node.port}");
     return false;
   }
@@ -290,6 +308,7 @@ bool Expander::expand_subgraph(Scope& scope, const NodeDecl& decl) {
   inner.files = scope.files;
   inner.files.push_back(file);
   bool ok = true, bad_port = false;
+  std::map<std::string, const PortBinding*> fed_by_absent;  // bound to an absent optional input: as if left unconnected
   for (const auto& b : decl.in) {
     auto it = std::find_if(sub.inputs.begin(), sub.inputs.end(), [&](const InputDecl& d) { return d.name == b.port; });
     if (it == sub.inputs.end()) {
@@ -298,6 +317,10 @@ bool Expander::expand_subgraph(Scope& scope, const NodeDecl& decl) {
       error(b.port_loc, "subgraph '" + decl.graph_file + "' has no input '" + b.port + "'", did_you_mean(b.port, names, "see its 'inputs'"));
       ok = false;
       bad_port = true;
+      continue;
+    }
+    if (absent_input(scope, b, it->type, "subgraph node '" + decl.id + "'")) {
+      fed_by_absent[b.port] = &b;
       continue;
     }
     Source s = resolve(scope, b.source, b.loc);
@@ -317,8 +340,22 @@ bool Expander::expand_subgraph(Scope& scope, const NodeDecl& decl) {
   for (const auto& d : sub.inputs) {
     if (inner.inputs.count(d.name)) continue;
     // Connected to a bad source, or probably meant by a misspelt port: already reported.
-    if (std::any_of(decl.in.begin(), decl.in.end(), [&](const PortBinding& b) { return b.port == d.name; })) continue;
+    if (!fed_by_absent.count(d.name) &&
+        std::any_of(decl.in.begin(), decl.in.end(), [&](const PortBinding& b) { return b.port == d.name; }))
+      continue;
+    if (d.default_path.empty() && d.optional) {
+      inner.inputs[d.name] = {};
+      inner.absent.insert(d.name);
+      continue;
+    }
     if (d.default_path.empty()) {
+      if (auto f = fed_by_absent.find(d.name); f != fed_by_absent.end()) {
+        error(f->second->loc, "input '" + d.name + "' of subgraph node '" + decl.id + "' is fed by optional graph input '" +
+                                  f->second->source + "', which has no file in this run",
+              "pass --input " + f->second->source + "=PATH, or mark '" + d.name + "' optional in " + decl.graph_file);
+        ok = false;
+        continue;
+      }
       if (bad_port) {
         ok = false;
         continue;

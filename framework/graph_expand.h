@@ -3,6 +3,7 @@
 #pragma once
 #include <filesystem>
 #include <map>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -30,6 +31,7 @@ class Expander {
     const GraphDoc* doc = nullptr;
     std::string prefix;
     std::map<std::string, Source> inputs;                       // graph input name -> source
+    std::set<std::string> absent;  // optional graph inputs without a file here: they connect nothing
     std::map<std::string, std::vector<RawParam>> param_overrides;  // node id -> params set by the parent
     std::map<std::string, int> state;                           // 1 = expanding, 2 = done
     std::map<std::string, std::map<std::string, Source>> outputs;  // node id -> port -> source
@@ -64,6 +66,9 @@ class Expander {
   // expand_plain's phases: the type, the connections, the params, the cross-param check.
   bool expand_plain(Scope& scope, const NodeDecl& decl);
   const NodeType* find_type(const NodeDecl& decl);
+  // A binding to an absent optional input: true when `source` names one (then it connects nothing), after
+  // checking the input's declared type against the port's.
+  bool absent_input(const Scope& scope, const PortBinding& b, const std::string& port_type, const std::string& who);
   bool connect_inputs(Scope& scope, const NodeDecl& decl, Instance& inst, const std::string& who);
   bool set_params(Scope& scope, const NodeDecl& decl, Instance& inst, const std::string& who);
   bool bind_param(Scope& scope, const RawParam& p, const ParamSpec& spec, ParamSlot& slot, const std::string& who);

@@ -198,6 +198,9 @@ class Loader {
         where = {"--input " + in.name, 0, 0};
       } else if (!in.default_path.empty()) {
         path = pipe_.graph_file.parent_path() / in.default_path;
+      } else if (in.optional) {
+        absent_.insert(in.name);
+        continue;
       } else {
         diags_.push_back({in.loc, "graph input '" + in.name + "' has no file", "pass --input " + in.name + "=PATH or give it a 'default:'"});
         continue;
@@ -242,6 +245,7 @@ class Loader {
     Expander::Scope scope;
     scope.doc = &vdoc;
     scope.inputs = top_inputs_;
+    scope.absent = absent_;
     scope.files = {pipe_.graph_file};
     for (const auto& in : doc_.inputs)
       if (!scope.inputs.count(in.name)) scope.inputs[in.name] = {};  // reported above; avoid a second error
@@ -251,6 +255,11 @@ class Loader {
 
   void add_output(Expander::Scope& scope, const OutputDecl& o, const std::string& variant, bool several) {
     if (o.from.empty()) return;  // no 'from': reported by the parser
+    if (scope.absent.count(o.from)) {
+      diags_.push_back({o.from_loc, "output '" + o.name + "' comes from optional input '" + o.from + "', which has no file in this run",
+                        "pass --input " + o.from + "=PATH, or take the output from a node"});
+      return;
+    }
     Source s = ex_.resolve(scope, o.from, o.from_loc);
     if (s.kind == Source::Kind::None) return;
     OutputSlot slot{o.name, variant, s, {}, o.path_loc};
@@ -318,6 +327,7 @@ class Loader {
   Expander ex_;
   GraphDoc doc_;
   std::map<std::string, Source> top_inputs_;
+  std::set<std::string> absent_;  // optional inputs this run gives no file
 };
 
 }  // namespace

@@ -145,7 +145,7 @@ class Parser {
         d.loc = loc(it->first);
         const YAML::Node v = it->second;  // a copy: `it->` is a proxy that dies with the statement
         if (!is_map(v, "input '" + d.name + "'")) continue;
-        check_keys(v, {"type", "default", "doc", "options"}, "input '" + d.name + "'");
+        check_keys(v, {"type", "default", "optional", "doc", "options"}, "input '" + d.name + "'");
         if (!v["type"]) error(v, "input '" + d.name + "' has no type", "add e.g. type: image");
         else d.type = scalar(v["type"], "'type'");
         if (v["default"]) {
@@ -153,6 +153,12 @@ class Parser {
           d.path_loc = loc(v["default"]);
         }
         if (v["doc"]) d.doc = scalar(v["doc"], "'doc'");
+        if (v["optional"]) {
+          const std::string o = scalar(v["optional"], "'optional'");
+          if (o == "true" || o == "false") d.optional = o == "true";
+          else if (!o.empty()) d.optional = true, error(v["optional"], "'optional' of input '" + d.name + "' must be true or false, not '" + o + "'",
+                     "write optional: true for an input a run may leave out");  // taken as meant: no second error
+        }
         if (auto o = v["options"]; o && is_map(o, "'options'")) {
           unique_keys(o, "option", "input '" + d.name + "'", "set each option once");
           for (auto oit = o.begin(); oit != o.end(); ++oit)

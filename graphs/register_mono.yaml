@@ -12,14 +12,15 @@ doc: >
 inputs:
   fixed:  {type: image, doc: "atlas image (the transform's domain)", default: ../../shared/data/mr/colin27_t1.nii.gz}
   moving: {type: image, doc: "patient image", default: ../../shared/data/mr/seg3d_t1.nii.gz}
+  fixed_mask: {type: image, optional: true, doc: "where the metric counts on the atlas (above 0.5), e.g. the head; default: everywhere"}
 nodes:
   match:  {type: image.match_intensity, in: {moving: moving, fixed: fixed}}
-  affine: {type: register.affine, in: {fixed: fixed, moving: match.matched}, params: {transform: affine, metric: sad}}
-  ffd1:   {type: register.ffd_level, in: {fixed: fixed, moving: match.matched, init: affine.transform},
+  affine: {type: register.affine, in: {fixed: fixed, moving: match.matched, fixed_mask: fixed_mask}, params: {transform: affine, metric: sad}}
+  ffd1:   {type: register.ffd_level, in: {fixed: fixed, moving: match.matched, init: affine.transform, fixed_mask: fixed_mask},
            params: {spacing_mm: 25, lambda: 20, metric: sad}}
-  ffd2:   {type: register.ffd_level, in: {fixed: fixed, moving: match.matched, init: ffd1.transform},
+  ffd2:   {type: register.ffd_level, in: {fixed: fixed, moving: match.matched, init: ffd1.transform, fixed_mask: fixed_mask},
            params: {spacing_mm: 12.5, lambda: 20, metric: sad}}
-  ffd3:   {type: register.ffd_level, in: {fixed: fixed, moving: match.matched, init: ffd2.transform},
+  ffd3:   {type: register.ffd_level, in: {fixed: fixed, moving: match.matched, init: ffd2.transform, fixed_mask: fixed_mask},
            params: {spacing_mm: 6.25, lambda: 20, metric: sad}}
   # The 16-element chain is sampled exactly every 2 mm and interpolated between (a third of the finest
   # control spacing: under 0.05 mm from the exact field, at a fraction of the cost).

@@ -9,13 +9,14 @@ doc: >
 inputs:
   fixed:  {type: image, doc: "atlas image (the transform's domain)", default: ../../shared/data/mr/stroke_t1.nii.gz}
   moving: {type: image, doc: "patient image", default: ../../shared/data/mr/stroke_t2.nii.gz}
+  fixed_mask: {type: image, optional: true, doc: "where the metric counts on the atlas (above 0.5), e.g. the head; default: everywhere"}
 nodes:
-  affine: {type: register.affine, in: {fixed: fixed, moving: moving}, params: {transform: affine, metric: nmi}}
-  ffd1:   {type: register.ffd_level, in: {fixed: fixed, moving: moving, init: affine.transform},
+  affine: {type: register.affine, in: {fixed: fixed, moving: moving, fixed_mask: fixed_mask}, params: {transform: affine, metric: nmi}}
+  ffd1:   {type: register.ffd_level, in: {fixed: fixed, moving: moving, init: affine.transform, fixed_mask: fixed_mask},
            params: {spacing_mm: 40, lambda: 5, metric: nmi}}
-  ffd2:   {type: register.ffd_level, in: {fixed: fixed, moving: moving, init: ffd1.transform},
+  ffd2:   {type: register.ffd_level, in: {fixed: fixed, moving: moving, init: ffd1.transform, fixed_mask: fixed_mask},
            params: {spacing_mm: 20, lambda: 5, metric: nmi}}
-  ffd3:   {type: register.ffd_level, in: {fixed: fixed, moving: moving, init: ffd2.transform},
+  ffd3:   {type: register.ffd_level, in: {fixed: fixed, moving: moving, init: ffd2.transform, fixed_mask: fixed_mask},
            params: {spacing_mm: 10, lambda: 5, metric: nmi}}
   # The 16-element chain is sampled exactly every 2 mm and interpolated between (a third of the finest
   # control spacing: under 0.05 mm from the exact field, at a fraction of the cost).

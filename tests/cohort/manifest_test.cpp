@@ -53,6 +53,25 @@ TEST_CASE("a manifest row gives each subject its inputs relative to the manifest
   CHECK(rows[1].sets.empty());  // an empty set: cell keeps the graph's value
 }
 
+TEST_CASE("an optional graph input may have no column, or an empty cell", "[cohort][manifest]") {
+  TempDir dir;
+  write_phantom(dir / "a.nii.gz", 0);
+  auto g = write_yaml(dir, "g.yaml",
+                      "morphflow: 1\n"
+                      "inputs:\n"
+                      "  image: {type: image}\n"
+                      "  mask:  {type: image, optional: true}\n"
+                      "nodes:\n"
+                      "  crop: {type: image.crop, in: {image: image, mask: mask}}\n");
+  auto without = write_file(dir / "without.csv", "id,image\np01,a.nii.gz\n");
+  CHECK(read_manifest(test_registry(), g, without).at(0).inputs.count("mask") == 0);
+  auto empty = write_file(dir / "empty.csv", "id,image,mask\np01,a.nii.gz,\np02,a.nii.gz,a.nii.gz\n");
+  const auto rows = read_manifest(test_registry(), g, empty);
+  REQUIRE(rows.size() == 2);
+  CHECK(rows[0].inputs.count("mask") == 0);
+  CHECK(rows[1].inputs.at("mask") == (dir / "a.nii.gz").string());
+}
+
 TEST_CASE("every manifest problem is listed with its line and column before anything runs", "[cohort][manifest]") {
   TempDir dir;
   write_phantom(dir / "a.nii.gz", 0);
@@ -63,9 +82,9 @@ TEST_CASE("every manifest problem is listed with its line and column before anyt
     CHECK(manifest_errors(g, m) == std::vector<std::string>{
         "error: " + m + ":1:4: column 'fixd' is not an input of g.yaml\nhelp: did you mean 'fixed'?",
         "error: " + m + ":1:9: column 'set:smooth' does not name a param\nhelp: write set:NODE.PARAM, e.g. set:smooth.sigma_mm",
-        "error: " + m + ":1:1: the manifest has no column for graph input 'fixed', which has no default\n"
+        "error: " + m + ":1:1: the manifest has no column for graph input 'fixed', which has no default and is not optional\n"
         "help: add a column 'fixed' with each subject's file",
-        "error: " + m + ":1:1: the manifest has no column for graph input 'moving', which has no default\n"
+        "error: " + m + ":1:1: the manifest has no column for graph input 'moving', which has no default and is not optional\n"
         "help: add a column 'moving' with each subject's file"});
   }
   SECTION("row problems: a duplicate id, a missing file, a short line, a bad id") {

@@ -1,6 +1,7 @@
 // The shipped registration graphs, run through the framework on a generated phantom pair.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <map>
@@ -66,4 +67,43 @@ TEST_CASE("register_mono runs on a phantom pair, and a new lambda for the third 
   REQUIRE(second.ok());
   for (const char* id : {"match", "affine", "ffd1", "ffd2"}) CHECK(test::status_of(second, id) == "cached");
   for (const char* id : {"ffd3", "field", "warp", "folds"}) CHECK(test::status_of(second, id) == "ran");
+}
+
+TEST_CASE("register_mono takes an optional fixed_mask: given, the affine and the B-spline levels use it") {
+  test::TempDir dir;
+  write_phantom_pair(dir);
+  Cache cache(dir / "cache");
+  const fs::path graph = fs::path(MF_SOURCE_DIR) / "graphs/register_mono.yaml";
+  const auto unmasked = load_pipeline(test::builtin_registry(), graph, overrides(dir, 200));
+  REQUIRE(run_pipeline(test::builtin_registry(), unmasked, cache, {}).ok());
+
+  // The foreground of the fixed phantom: its voxels above a tenth of the brightest.
+  nodes::image::PhantomParams p;
+  p.dims = {40, 40, 40};
+  p.spacing_mm = 3;
+  p.deform_mm = 5;
+  Image m = *nodes::image::phantom_run({}, p, null_context()).image;
+  const float top = *std::max_element(m.data.begin(), m.data.end());
+  for (auto& v : m.data) v = v > 0.1f * top ? 1.0f : 0.0f;
+  test::write_value(m, dir / "mask.mfv");
+  auto o = overrides(dir, 200);
+  o.inputs["fixed_mask"] = (dir / "mask.mfv").string();
+  const auto masked = load_pipeline(test::builtin_registry(), graph, o);
+  std::map<std::string, std::string> planned;
+  for (const auto& line : plan_pipeline(test::builtin_registry(), masked, cache)) planned[line.id] = line.status;
+  CHECK(planned["match"] == "cached");
+  CHECK(planned["affine"] == "run");  // the levels after it: "maybe", their keys wait for its output
+  const auto run = run_pipeline(test::builtin_registry(), masked, cache, {});
+  REQUIRE(run.ok());
+  for (const char* id : {"affine", "ffd1", "ffd2", "ffd3"}) CHECK(test::status_of(run, id) == "ran");
+
+  // An empty mask is refused by the first node that reads it, with the fix.
+  for (auto& v : m.data) v = 0;
+  test::write_value(m, dir / "empty.mfv");
+  o.inputs["fixed_mask"] = (dir / "empty.mfv").string();
+  const auto empty = run_pipeline(test::builtin_registry(), load_pipeline(test::builtin_registry(), graph, o), cache, {});
+  CHECK_FALSE(empty.ok());
+  CHECK(test::status_of(empty, "affine") == "failed");
+  for (const auto& n : empty.nodes)
+    if (n.id == "affine") CHECK(n.error.find("the fixed mask is empty") != std::string::npos);
 }
