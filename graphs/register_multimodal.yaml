@@ -23,7 +23,9 @@ nodes:
   field:  {type: transform.to_field, in: {transform: ffd3.transform, reference: fixed}, params: {sample_spacing_mm: 2}}
   dense:  {type: transform.from_field, in: {field: field.field}}   # exact at the fixed grid's voxels, one lookup each
   warp:   {type: image.warp, in: {image: moving, transform: dense.transform, reference: fixed}}
-  folds:  {type: transform.jacobian, in: {transform: ffd3.transform, reference: fixed}, params: {sample_spacing_mm: 2}}
+  # Folds of the field this graph outputs, at every fixed voxel by central differences (as the benchmark
+  # kits score a field), rather than a second pass through the whole chain.
+  folds:  {type: transform.jacobian, in: {transform: dense.transform, reference: fixed}}
 outputs:
   field:     {from: field.field, path: out/field.nii.gz}
   warped:    {from: warp.warped, path: out/warped.nii.gz}

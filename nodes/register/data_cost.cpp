@@ -114,11 +114,14 @@ double window_nmi(const std::vector<float>& f, const std::vector<float>& m, cons
 }
 
 // A label's shift in working-grid index units, split for trilinear sampling: every window voxel is an
-// integer index, so all share one set of 8 weights and offsets (the fast path samples without clamping).
+// integer index, so all share one set of weights and offsets (the fast path samples without clamping).
+// Only the taps that carry weight are kept: an axis label on a grid of the lattice's orientation moves
+// along one index axis, so 2 taps instead of 8 (1 for the zero label).
 struct Shift {
   std::array<double, 3> index;
   std::int64_t floor[3];
   bool has_upper[3];  ///< the +1 tap along the axis carries weight
+  int taps = 0;
   float weight[8];
   std::int64_t offset[8];
 };
@@ -142,8 +145,10 @@ Shift make_shift(const std::array<double, 3>& index, const Grid& g) {
       w *= up ? frac[a] : 1 - frac[a];
       if (up && s.has_upper[a]) off += a == 0 ? sx : a == 1 ? sy : sz;
     }
-    s.weight[c] = static_cast<float>(w);
-    s.offset[c] = off;
+    if (static_cast<float>(w) == 0.0f) continue;
+    s.weight[s.taps] = static_cast<float>(w);
+    s.offset[s.taps] = off;
+    ++s.taps;
   }
   return s;
 }
@@ -197,11 +202,20 @@ std::vector<float> data_cost(const Image& fixed, const Image& warped, const Imag
       for (int l = 0; l < num_labels; ++l) {
         const Shift& sh = shift[l];
         if (shift_inside(win, sh, g)) {
-          for (std::size_t i = 0; i < base.size(); ++i) {
-            const float* at = w_data + win.voxels[i];
-            float v = 0;
-            for (int c = 0; c < 8; ++c) v += sh.weight[c] * at[sh.offset[c]];
-            m[i] = v;
+          const std::size_t n = base.size();
+          const std::int64_t* vox = win.voxels.data();
+          if (sh.taps == 2) {  // the common case, unrolled
+            const float w0 = sh.weight[0], w1 = sh.weight[1];
+            const float* p0 = w_data + sh.offset[0];
+            const float* p1 = w_data + sh.offset[1];
+            for (std::size_t i = 0; i < n; ++i) m[i] = 0.0f + w0 * p0[vox[i]] + w1 * p1[vox[i]];
+          } else {
+            for (std::size_t i = 0; i < n; ++i) {
+              const float* at = w_data + vox[i];
+              float v = 0;
+              for (int c = 0; c < sh.taps; ++c) v += sh.weight[c] * at[sh.offset[c]];
+              m[i] = v;
+            }
           }
         } else {
           // Beyond the grid the warped image continues as its border value (no artificial edge at the FOV).

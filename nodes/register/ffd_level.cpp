@@ -191,18 +191,18 @@ FfdLevelOut ffd_level_run(const FfdLevelIn& in, const FfdLevelParams& p, const C
     ctx.progress(static_cast<double>(c + 1) / p.cycles);
   }
   const auto folds = field_folds(u);
-  const auto dense = Transform().prepend(TransformElement::displacement(std::make_shared<Field>(u)));
-  auto warped = std::make_shared<Image>(warp_image(*in.moving, in.fixed->grid, *dense, Interpolation::Linear, 0.0f));
   stats->set("metric_before", metric_before).set("metric_after", masked_metric(w.fixed, warped_w, w.mask.get(), metric))
       .set("min_jacobian", folds.min_det).set("fold_fraction", static_cast<double>(folds.folded) / static_cast<double>(u.grid.voxel_count()))
       .set("control_points", static_cast<double>(lattice.voxel_count())).set("working_spacing_mm", working, "mm");
   auto out = std::make_shared<Transform>(*total);
   out->domain = in.fixed->grid;
-  return {out, warped, stats};
+  // What the level matched, at its working resolution: the moving image on the fixed grid at full
+  // resolution is image.warp's job (one warp of the final transform, not one per level).
+  return {out, std::make_shared<Image>(std::move(warped_w)), stats};
 }
 
 NodeType ffd_level_node() {
-  return NodeSpec<FfdLevelIn, FfdLevelOut, FfdLevelParams>("register.ffd_level", 5)
+  return NodeSpec<FfdLevelIn, FfdLevelOut, FfdLevelParams>("register.ffd_level", 6)
       .doc("One cubic B-spline control-grid level: each cycle labels every control point with one of 6n+1 axis "
            "displacements (an MRF solved by TRW-S) and composes the resulting elementary FFD onto the transform.")
       .input("fixed", &FfdLevelIn::fixed, "the atlas image")
@@ -210,7 +210,7 @@ NodeType ffd_level_node() {
       .optional_input("init", &FfdLevelIn::init, "incoming fixed -> moving transform (affine, earlier levels)")
       .optional_input("fixed_mask", &FfdLevelIn::fixed_mask, "data costs only where this is above 0.5")
       .output("transform", &FfdLevelOut::transform, "init with this level's elementary FFDs prepended")
-      .output("warped", &FfdLevelOut::warped, "moving on the fixed grid (through the working-resolution field)")
+      .output("warped", &FfdLevelOut::warped, "moving through the transform, on the working grid (the fixed extent at working_spacing_mm)")
       .output("stats", &FfdLevelOut::stats, "per cycle energy, lower bound, metric; metric before/after, min Jacobian, folds")
       .param("spacing_mm", &FfdLevelParams::spacing_mm, "mm", in_range(0.5, 1000.0), "control-point spacing")
       .param("labels", &FfdLevelParams::labels, "", in_range(1, 20), "n: displacement steps per axis direction (6n+1 labels)")

@@ -15,8 +15,8 @@ void compose_elementary(Field& u, const BSplineField& e, const Transform& exact)
 /// moving(x + u(x)) at every voxel of u's grid (linear; `outside` beyond the moving image).
 Image warp_by_field(const Image& moving, const Field& u, float outside);
 
-/// The smallest det(I + du/dx) over the grid's interior, by central differences, and how many voxels
-/// have det <= 0.
+/// The smallest det(I + du/dx) over the grid (field_determinants: central differences), and how many
+/// voxels have det <= 0.
 struct FieldFolds {
   double min_det = 1;
   std::int64_t folded = 0;

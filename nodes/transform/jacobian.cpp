@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <limits>
 
+#include "nodes/types/field_jacobian.h"
 #include "nodes/types/sampling.h"
 
 namespace mf::nodes::transform {
@@ -40,7 +41,13 @@ JacobianOut jacobian_run(const JacobianIn& in, const JacobianParams& p, const Co
                 "resample the mask onto the reference image's grid");
   const Grid coarse = sampling_grid(g, p.sample_spacing_mm);
   std::shared_ptr<Image> det;
-  if (p.sample_spacing_mm <= 0 || coarse.voxel_count() == g.voxel_count()) {
+  const auto& el = in.transform->elements;
+  if (el.size() == 1 && el[0].kind == TransformElement::Kind::Displacement && el[0].field->grid.same_geometry(g, 1e-4)) {
+    // A field sampled on the reference grid (transform.from_field's): measured at its own samples.
+    det = std::make_shared<Image>();
+    det->grid = g;
+    det->data = field_determinants(*el[0].field);
+  } else if (p.sample_spacing_mm <= 0 || coarse.voxel_count() == g.voxel_count()) {
     det = determinants(*in.transform, g);
   } else {
     det = std::make_shared<Image>();  // not Image(g): its zeroed data would be replaced at once
@@ -67,9 +74,11 @@ JacobianOut jacobian_run(const JacobianIn& in, const JacobianParams& p, const Co
 }
 
 NodeType jacobian_node() {
-  return NodeSpec<JacobianIn, JacobianOut, JacobianParams>("transform.jacobian", 3)
+  return NodeSpec<JacobianIn, JacobianOut, JacobianParams>("transform.jacobian", 4)
       .doc("The Jacobian determinant of the transform at every voxel of the reference grid, exact through "
-           "the whole chain; a determinant <= 0 is a fold.")
+           "the whole chain; a determinant <= 0 is a fold. A dense field on the reference grid itself (e.g. "
+           "transform.from_field's) is measured by central differences at its samples, where its trilinear "
+           "interpolant has kinks, as elastix's spatialJacobian measures a field.")
       .input("transform", &JacobianIn::transform, "transform to measure")
       .input("reference", &JacobianIn::reference, "image whose grid the determinant is sampled on")
       .optional_input("mask", &JacobianIn::mask, "restrict the statistics to voxels above 0.5")

@@ -105,6 +105,32 @@ std::array<double, 3> sample_field(const Field& field, const IndexMap& map, cons
   return u;
 }
 
+// sample_field without the gradient, with a fast path inside the grid (the warps and the working-field
+// composition call it once per voxel); the same sums in the same order, so the same bits.
+std::array<double, 3> field_value(const Field& field, const IndexMap& map, const std::array<double, 3>& x) {
+  const auto& d = field.grid.dims;
+  const auto t = map(x);
+  std::int64_t b[3];
+  double w0[3], w1[3];  // per axis: the weights of the lower and the upper corner
+  for (int a = 0; a < 3; ++a) {
+    if (d[a] == 1 || !(t[a] >= 0 && t[a] < static_cast<double>(d[a] - 1))) return sample_field(field, map, x, nullptr);
+    const double f = std::floor(t[a]);
+    b[a] = static_cast<std::int64_t>(f);
+    w1[a] = t[a] - f;
+    w0[a] = 1 - w1[a];
+  }
+  const std::size_t step[3] = {3, 3 * static_cast<std::size_t>(d[0]), 3 * static_cast<std::size_t>(d[0] * d[1])};
+  const float* p = &field.data[3 * static_cast<std::size_t>(b[0] + d[0] * (b[1] + d[1] * b[2]))];
+  std::array<double, 3> u{0, 0, 0};
+  for (int corner = 0; corner < 8; ++corner) {
+    const int i = corner & 1, j = (corner >> 1) & 1, k = corner >> 2;
+    const double w = (i ? w1[0] : w0[0]) * (j ? w1[1] : w0[1]) * (k ? w1[2] : w0[2]);
+    const float* v = p + i * step[0] + j * step[1] + k * step[2];
+    for (int r = 0; r < 3; ++r) u[r] += w * v[r];
+  }
+  return u;
+}
+
 }  // namespace
 
 TransformSampler::TransformSampler(const Transform& t) : elements_(t.elements) {
@@ -145,7 +171,7 @@ std::array<double, 3> TransformSampler::step(std::size_t i, const std::array<dou
   }
   std::array<double, 3> u;
   if (e.kind == TransformElement::Kind::Displacement) {
-    u = sample_field(*e.field, maps_[i], p, jac);
+    u = jac ? sample_field(*e.field, maps_[i], p, jac) : field_value(*e.field, maps_[i], p);
   } else if (jac) {
     u = e.bspline->displacement_and_gradient(maps_[i], p, *jac);
   } else {
@@ -156,11 +182,11 @@ std::array<double, 3> TransformSampler::step(std::size_t i, const std::array<dou
 }
 
 std::array<double, 3> sample_displacement(const Field& field, const std::array<double, 3>& x) {
-  return sample_field(field, IndexMap(field.grid), x, nullptr);
+  return field_value(field, IndexMap(field.grid), x);
 }
 
 std::array<double, 3> sample_displacement(const Field& field, const IndexMap& map, const std::array<double, 3>& x) {
-  return sample_field(field, map, x, nullptr);
+  return field_value(field, map, x);
 }
 
 std::array<double, 3> Transform::apply(const std::array<double, 3>& x) const { return TransformSampler(*this).apply(x); }

@@ -1,5 +1,7 @@
 #include <catch2/catch.hpp>
 
+#include <cmath>
+
 #include "nodes/transform/compose.h"
 #include "nodes/transform/from_field.h"
 #include "nodes/transform/jacobian.h"
@@ -61,6 +63,32 @@ TEST_CASE("transform.jacobian finds the folds of an FFD pushed past its injectiv
   CHECK(wild.stats->get("min_det").value() < 0);
   CHECK(wild.stats->get("folded_voxels").value() > 0);
   CHECK(wild.stats->get("fold_fraction").value() < 1);
+}
+
+TEST_CASE("transform.jacobian of a dense field on the reference grid: central differences, exact for a linear field up to the faces") {
+  // An affine's field sampled on an oblique grid: central and one-sided differences of a linear field are
+  // exact, so every voxel, faces included, has the affine's determinant.
+  const auto ref = reference_image();
+  Grid g = ref->grid;
+  const double c = std::cos(0.4), s = std::sin(0.4);
+  g.direction = {c, 0, s, 0, 1, 0, -s, 0, c};
+  auto oblique = std::make_shared<Image>(g);
+  const auto affine = Transform::affine({1.2, 0.1, 0, 2, 0, 0.9, 0.05, -1, 0.02, 0, 1.1, 0.5, 0, 0, 0, 1});
+  const double det = 1.2 * (0.9 * 1.1 - 0.05 * 0) - 0.1 * (0 * 1.1 - 0.05 * 0.02) + 0 * (0 * 0 - 0.9 * 0.02);
+  const auto dense = from_field_run({to_field_run({affine, oblique}, {}, null_context()).field}, {}, null_context()).transform;
+  const auto out = jacobian_run({dense, oblique, nullptr}, {}, null_context());
+  CHECK(out.stats->get("min_det").value() == Approx(det).epsilon(1e-5));
+  CHECK(out.stats->get("max_det").value() == Approx(det).epsilon(1e-5));
+
+  // A displacement that folds the middle slab (u_x = -3 x inside |x| < 2 mm): found there only.
+  auto f = std::make_shared<Field>(ref->grid);
+  for (std::int64_t v = 0; v < ref->grid.voxel_count(); ++v) {
+    const auto x = ref->grid.to_world({double(v % 10), double((v / 10) % 9), double(v / 90)});
+    f->data[3 * v] = static_cast<float>(std::abs(x[0]) < 2 ? -3 * x[0] : (x[0] > 0 ? -6.0 : 6.0));
+  }
+  const auto folded = jacobian_run({Transform().prepend(TransformElement::displacement(f)), ref, nullptr}, {}, null_context());
+  CHECK(folded.stats->get("min_det").value() < 0);
+  CHECK(folded.stats->get("folded_voxels").value() == 2 * 9 * 8);  // the slabs x = -1 and x = 1 mm
 }
 
 TEST_CASE("transform.compose applies first, then second") {

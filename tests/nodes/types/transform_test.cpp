@@ -281,6 +281,24 @@ TEST_CASE("a dense-field element's Jacobian matches central differences inside a
   }
 }
 
+TEST_CASE("a dense-field element gives the same bits with or without its Jacobian, inside, at the edge and beyond") {
+  auto f = std::make_shared<mf::Field>(oblique_grid({5, 4, 6}, {2, 3, 4}));
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> u(-1, 1);
+  for (auto& v : f->data) v = u(rng);
+  const auto t = Transform().prepend(TransformElement::displacement(f));
+  std::uniform_real_distribution<double> idx(-1.5, 6.5);
+  std::array<double, 9> j;
+  for (int n = 0; n < 2000; ++n) {
+    const Point at{idx(rng), idx(rng), idx(rng)};
+    const Point x = f->grid.to_world(n < 3 ? Point{4.0 * n / 2, 3.0, 5.0} : at);  // the last voxel exactly, too
+    const auto plain = t->apply(x), with = t->apply_with_jacobian(x, j);
+    for (int r = 0; r < 3; ++r) CHECK(plain[r] == with[r]);
+    const auto direct = mf::sample_displacement(*f, x);
+    for (int r = 0; r < 3; ++r) CHECK(direct[r] == Approx(plain[r] - x[r]).margin(1e-12));  // x + u - x: rounded
+  }
+}
+
 TEST_CASE("digests are stable, and change with any coefficient, matrix entry or element order") {
   const Grid lattice = oblique_grid({5, 5, 5}, {10, 10, 10});
   const auto b = random_ffd(lattice, 0.3, 1);
