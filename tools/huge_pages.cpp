@@ -13,11 +13,17 @@ namespace mf::tools {
 // 0.26 s, 0.06 s with huge pages; one B-spline level 19 s -> 14 s). glibc's malloc advises huge pages for
 // its mmaps when the tunable glibc.malloc.hugetlb is 1, but tunables are read only at start-up: hence the
 // re-exec, before anything else has run.
+// The same faults come back whenever a freed volume's memory goes back to the kernel and the next volume
+// gets fresh pages (the kernel zeroes each one: clear_page was 13% of perf's samples in one level), so
+// malloc also keeps what it has: no mmap per allocation (mmap_max=0, every block from the heaps) and no
+// trimming of the heap's top. Case A register_mono: 18.5 -> 16.6 s; peak RSS 1.14 -> 1.45 GB, as freed
+// blocks are reused rather than returned.
 void reexec_with_huge_pages(char** argv) {
   const char* old = std::getenv("GLIBC_TUNABLES");
   std::string tunables = old ? old : "";
   if (tunables.find("glibc.malloc.hugetlb") != std::string::npos) return;
-  tunables += (tunables.empty() ? "" : ":") + std::string("glibc.malloc.hugetlb=1");
+  tunables += (tunables.empty() ? "" : ":") +
+              std::string("glibc.malloc.hugetlb=1:glibc.malloc.mmap_max=0:glibc.malloc.trim_threshold=4294967295");
   if (setenv("GLIBC_TUNABLES", tunables.c_str(), 1) != 0) return;
   execv("/proc/self/exe", argv);
   // Not re-executed (no /proc, say): run as we are, without leaving the tunable to child processes.
