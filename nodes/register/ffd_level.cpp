@@ -4,6 +4,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "framework/context.h"
 #include "nodes/image/gaussian.h"
 #include "nodes/image/interpolate.h"
 #include "nodes/register/data_cost.h"
@@ -68,22 +69,30 @@ void check_lattice(const Grid& image, double spacing_mm) {
   }
 }
 
+// The (i, j, k) of voxel number v.
+std::array<double, 3> voxel_index(const Grid& g, std::int64_t v) {
+  return {double(v % g.dims[0]), double((v / g.dims[0]) % g.dims[1]), double(v / (g.dims[0] * g.dims[1]))};
+}
+
 // The incoming transform must not fold: the level composes onto it and could not undo a fold.
 void check_incoming(const Transform& t, const Grid& lattice) {
   const TransformSampler s(t);
-  std::array<double, 9> j;
-  for (std::int64_t k = 0; k < lattice.dims[2]; ++k)
-    for (std::int64_t jj = 0; jj < lattice.dims[1]; ++jj)
-      for (std::int64_t i = 0; i < lattice.dims[0]; ++i) {
-        const auto x = lattice.to_world({double(i), double(jj), double(k)});
-        s.apply_with_jacobian(x, j);
-        const double det = j[0] * (j[4] * j[8] - j[5] * j[7]) - j[1] * (j[3] * j[8] - j[5] * j[6]) + j[2] * (j[3] * j[7] - j[4] * j[6]);
-        if (det <= 0) {
-          std::ostringstream msg;
-          msg << "the incoming transform folds (det J = " << det << " at " << x[0] << ", " << x[1] << ", " << x[2] << " mm)";
-          throw Error(msg.str(), "fix the level before this one: lower its max_displacement below 0.4 or raise its lambda");
-        }
-      }
+  std::vector<double> det(static_cast<std::size_t>(lattice.voxel_count()));
+  parallel_for(0, lattice.voxel_count(), 256, [&](std::int64_t lo, std::int64_t hi) {
+    std::array<double, 9> j;
+    for (std::int64_t v = lo; v < hi; ++v) {
+      s.apply_with_jacobian(lattice.to_world(voxel_index(lattice, v)), j);
+      det[v] = j[0] * (j[4] * j[8] - j[5] * j[7]) - j[1] * (j[3] * j[8] - j[5] * j[6]) + j[2] * (j[3] * j[7] - j[4] * j[6]);
+    }
+  });
+  // The first fold in index order, whatever the threads did.
+  const auto fold = std::find_if(det.begin(), det.end(), [](double d) { return d <= 0; });
+  if (fold != det.end()) {
+    const auto x = lattice.to_world(voxel_index(lattice, fold - det.begin()));
+    std::ostringstream msg;
+    msg << "the incoming transform folds (det J = " << *fold << " at " << x[0] << ", " << x[1] << ", " << x[2] << " mm)";
+    throw Error(msg.str(), "fix the level before this one: lower its max_displacement below 0.4 or raise its lambda");
+  }
 }
 
 // u_p: each control point's displacement by the non-rigid part of the chain (every element before the
@@ -93,12 +102,13 @@ std::vector<std::array<float, 3>> nonrigid_offsets(const Transform& t, const Gri
   while (!nonrigid.elements.empty() && nonrigid.elements.back().kind == TransformElement::Kind::Affine) nonrigid.elements.pop_back();
   const TransformSampler s(nonrigid);
   std::vector<std::array<float, 3>> u(static_cast<std::size_t>(lattice.voxel_count()));
-  for (std::int64_t v = 0; v < lattice.voxel_count(); ++v) {
-    const auto x = lattice.to_world({double(v % lattice.dims[0]), double((v / lattice.dims[0]) % lattice.dims[1]),
-                                     double(v / (lattice.dims[0] * lattice.dims[1]))});
-    const auto y = s.apply(x);
-    u[v] = {static_cast<float>(y[0] - x[0]), static_cast<float>(y[1] - x[1]), static_cast<float>(y[2] - x[2])};
-  }
+  parallel_for(0, lattice.voxel_count(), 256, [&](std::int64_t lo, std::int64_t hi) {
+    for (std::int64_t v = lo; v < hi; ++v) {
+      const auto x = lattice.to_world(voxel_index(lattice, v));
+      const auto y = s.apply(x);
+      u[v] = {static_cast<float>(y[0] - x[0]), static_cast<float>(y[1] - x[1]), static_cast<float>(y[2] - x[2])};
+    }
+  });
   return u;
 }
 

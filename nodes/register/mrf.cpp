@@ -78,10 +78,15 @@ MrfGraph grid_graph(int nx, int ny, int nz) {
   g.edges.reserve(3 * std::size_t(g.num_nodes));
   g.edge_kind.reserve(3 * std::size_t(g.num_nodes));
   const int stride[3] = {1, nx, nx * ny};
+  // 512 nodes a block: a TRW-S visit of one is a few hundred microseconds, well above a thread hand-off.
+  constexpr int kBlock = 8;
+  const int bx = (nx + kBlock - 1) / kBlock, by = (ny + kBlock - 1) / kBlock;
+  g.block.resize(std::size_t(g.num_nodes));
   for (int z = 0; z < nz; ++z)
     for (int y = 0; y < ny; ++y)
       for (int x = 0; x < nx; ++x) {
         const int p = x + nx * (y + ny * z);
+        g.block[p] = x / kBlock + bx * (y / kBlock + by * (z / kBlock));
         const bool has_next[3] = {x + 1 < nx, y + 1 < ny, z + 1 < nz};
         for (int axis = 0; axis < 3; ++axis)
           if (has_next[axis]) {
@@ -102,6 +107,10 @@ void validate(const Mrf& mrf) {
   if (!all_finite(mrf.unary)) fail("unary holds a non-finite cost");
   if (!g.edge_kind.empty() && g.edge_kind.size() != g.edges.size())
     fail("edge_kind has " + count(g.edge_kind.size()) + " values for " + count(g.edges.size()) + " edges");
+  if (!g.block.empty() && g.block.size() != std::size_t(g.num_nodes))
+    fail("block has " + count(g.block.size()) + " values for " + count(g.num_nodes) + " nodes");
+  for (int b : g.block)
+    if (b < 0 || b >= g.num_nodes) fail("block id " + std::to_string(b) + " is outside [0, " + count(g.num_nodes) + ")");
   for (std::size_t e = 0; e < g.edges.size(); ++e) {
     const auto [p, q] = g.edges[e];
     if (p < 0 || q < 0 || p >= g.num_nodes || q >= g.num_nodes || p == q)

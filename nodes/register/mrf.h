@@ -14,11 +14,14 @@ struct MrfGraph {
   int num_nodes = 0;
   std::vector<std::array<int, 2>> edges;  ///< (p, q), p != q; a cost table is indexed [label of p][label of q]
   std::vector<int> edge_kind;             ///< per edge, which table of a TablePairwise it uses (0 when empty)
+  /// Optional, per node: a block id in [0, num_nodes), for TRW-S to visit blocks in parallel (trws.h);
+  /// empty = every node its own block. Any partition gives the sequential result.
+  std::vector<int> block;
 };
 
 /// The 6-neighbourhood grid: node x + nx (y + ny z); per node its +x, +y, +z edges in that order, each
-/// (lower, higher) with edge_kind = axis (0, 1, 2). Throws mf::Error for a non-positive dimension or more
-/// than 1e8 nodes.
+/// (lower, higher) with edge_kind = axis (0, 1, 2); blocks of 8 x 8 x 8 nodes. Throws mf::Error for a
+/// non-positive dimension or more than 1e8 nodes.
 MrfGraph grid_graph(int nx, int ny, int nz);
 
 /// General pairwise term: theta_e(a, b) = edge_weight[e] * tables[edge_kind[e]][a][b].

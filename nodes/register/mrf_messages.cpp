@@ -68,10 +68,9 @@ MessageKernel::MessageKernel(const Mrf& mrf)
         }
     }
   }
-  scratch_.resize(S);
 }
 
-void MessageKernel::send(int edge, int from, const float* h, float* out) {
+void MessageKernel::send(int edge, int from, const float* h, float* out) const {
   const int L = num_labels_, S = stride_;
   if (table_) {
     const std::size_t kind = mrf_.graph.edge_kind.empty() ? 0 : std::size_t(mrf_.graph.edge_kind[edge]);
@@ -92,9 +91,14 @@ void MessageKernel::send(int edge, int from, const float* h, float* out) {
     // table for all edges, the others are linear, so the edge's own table never has to be formed and the
     // inner loop is the table loop (a third of the operations of the difference written out).
     const float dd = delta[0] * delta[0] + delta[1] * delta[1] + delta[2] * delta[2];
+    // The sender's shifted costs: on the stack for registration's label counts (6n + 1, n <= 20).
+    float local[256];
+    std::vector<float> heap;
+    float* shifted = local;
+    if (S > 256) heap.resize(std::size_t(S)), shifted = heap.data();
     for (int a = 0; a < L; ++a)
-      scratch_[a] = h[a] + w * (dd + 2 * (delta[0] * c[a] + delta[1] * c[S + a] + delta[2] * c[2 * S + a]));
-    min_plus_rows(scratch_.data(), L, S, rows_.data(), w, out);
+      shifted[a] = h[a] + w * (dd + 2 * (delta[0] * c[a] + delta[1] * c[S + a] + delta[2] * c[2 * S + a]));
+    min_plus_rows(shifted, L, S, rows_.data(), w, out);
     for (int b = 0; b < S; ++b)
       out[b] -= 2 * w * (delta[0] * c[b] + delta[1] * c[S + b] + delta[2] * c[2 * S + b]);
   } else {

@@ -9,8 +9,8 @@
 namespace mf::nodes::registration {
 
 /// Prepares an MRF's pairwise model for message passing: tables and their transposes padded to stride(),
-/// label vectors as columns. Holds a reference to `mrf`, which must be valid and outlive the kernel, and a
-/// scratch row, so use one kernel per thread.
+/// label vectors as columns. Holds a reference to `mrf`, which must be valid and outlive the kernel. Its
+/// methods are const and may be called from several threads at once.
 class MessageKernel {
  public:
   explicit MessageKernel(const Mrf& mrf);
@@ -21,7 +21,7 @@ class MessageKernel {
 
   /// out[b] = min_a h[a] + theta_e(a, b), with a the label of endpoint `from` (0 or 1) of edge e and b the
   /// label of its other endpoint. Reads h[0, L); writes out[0, stride()), +infinity past L.
-  void send(int edge, int from, const float* h, float* out);
+  void send(int edge, int from, const float* h, float* out) const;
 
   /// acc[b] += theta_e(a, b) for b in [0, L), with a the label of endpoint `from` of edge e.
   void add_costs(int edge, int from, int a, float* acc) const;
@@ -36,7 +36,6 @@ class MessageKernel {
   // |d_a - d_b|^2. Each row stride() long.
   std::vector<float> rows_;
   std::vector<float> columns_;  // displacement model: d_x, d_y, d_z of every label, each stride() long
-  std::vector<float> scratch_;
 };
 
 /// min(v[0], ..., v[stride - 1]) for a stride that is a multiple of 8 (pad with +infinity). Eight running

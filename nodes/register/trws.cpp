@@ -5,6 +5,7 @@
 #include <limits>
 #include <string>
 
+#include "framework/context.h"
 #include "framework/error.h"
 #include "framework/memory_limit.h"
 #include "nodes/register/mrf_messages.h"
@@ -45,10 +46,78 @@ Neighbours neighbours_of(const MrfGraph& g) {
   return nb;
 }
 
+// The order of a pass, for threads. The graph's blocks (or single nodes) form a DAG: an edge s < t across
+// two blocks makes s's block precede t's. Grouped by depth in that DAG (1 + the deepest predecessor), no
+// edge joins two blocks of one depth, so a forward pass may visit the depths in increasing order, the
+// blocks of one depth in parallel and each block's nodes in index order; a backward pass reverses all
+// three. Every node then sees exactly the messages and labels it would in the sequential sweep, so the
+// result is the same. A partition whose blocks are not acyclic (not the grid's) falls back to single nodes.
+struct Schedule {
+  std::vector<int> level_start;  // blocks of depth d: [level_start[d], level_start[d + 1])
+  std::vector<int> block_start;  // nodes of block b (in schedule order): node[block_start[b], block_start[b + 1])
+  std::vector<int> node;         // in index order within each block
+};
+
+bool schedule_blocks(const MrfGraph& g, const std::vector<int>& block, Schedule& out) {
+  const int n = g.num_nodes;
+  std::vector<int> id(n, -1), ids;  // block labels renumbered 0..B-1
+  for (int s = 0; s < n; ++s) {
+    if (id[block[s]] < 0) id[block[s]] = int(ids.size()), ids.push_back(block[s]);
+  }
+  const int B = int(ids.size());
+  std::vector<std::vector<int>> next(B);
+  std::vector<int> indegree(B, 0);
+  for (const auto& [p, q] : g.edges) {
+    const int a = id[block[std::min(p, q)]], b = id[block[std::max(p, q)]];
+    if (a != b) next[a].push_back(b), ++indegree[b];
+  }
+  std::vector<int> depth(B, 0), order;  // Kahn's topological order, longest-path depth
+  for (int b = 0; b < B; ++b)
+    if (indegree[b] == 0) order.push_back(b);
+  for (std::size_t i = 0; i < order.size(); ++i)
+    for (int c : next[order[i]]) {
+      depth[c] = std::max(depth[c], depth[order[i]] + 1);
+      if (--indegree[c] == 0) order.push_back(c);
+    }
+  if (int(order.size()) != B) return false;  // a cycle
+  const int deepest = *std::max_element(depth.begin(), depth.end());
+  out.level_start.assign(deepest + 2, 0);
+  for (int b = 0; b < B; ++b) ++out.level_start[depth[b] + 1];
+  for (int d = 0; d <= deepest; ++d) out.level_start[d + 1] += out.level_start[d];
+  std::vector<int> slot(B), fill(out.level_start.begin(), out.level_start.end() - 1);
+  for (int b = 0; b < B; ++b) slot[b] = fill[depth[b]]++;
+  out.block_start.assign(B + 1, 0);
+  for (int s = 0; s < n; ++s) ++out.block_start[slot[id[block[s]]] + 1];
+  for (int b = 0; b < B; ++b) out.block_start[b + 1] += out.block_start[b];
+  out.node.resize(n);
+  std::vector<int> at(out.block_start.begin(), out.block_start.end() - 1);
+  for (int s = 0; s < n; ++s) out.node[at[slot[id[block[s]]]]++] = s;
+  return true;
+}
+
+Schedule schedule_of(const MrfGraph& g) {
+  Schedule s;
+  if (!g.block.empty() && schedule_blocks(g, g.block, s)) return s;
+  std::vector<int> single(g.num_nodes);
+  for (int v = 0; v < g.num_nodes; ++v) single[v] = v;
+  schedule_blocks(g, single, s);  // edges go from lower to higher nodes: always acyclic
+  return s;
+}
+
+// One chunk's buffers: the node's cost vectors, each stride() long with +infinity past L, for min_of.
+struct Scratch {
+  explicit Scratch(int stride) : buffer(4 * std::size_t(stride), std::numeric_limits<float>::infinity()) {
+    later = buffer.data(), hat = later + stride, cost = hat + stride, h = cost + stride;
+  }
+  std::vector<float> buffer;
+  float *later, *hat, *cost, *h;
+};
+
 class Trws {
  public:
   explicit Trws(const Mrf& mrf)
-      : mrf_(mrf), kernel_(mrf), nb_(neighbours_of(mrf.graph)), L_(mrf.num_labels), S_(kernel_.stride()) {
+      : mrf_(mrf), kernel_(mrf), nb_(neighbours_of(mrf.graph)), schedule_(schedule_of(mrf.graph)),
+        L_(mrf.num_labels), S_(kernel_.stride()) {
     const int n = mrf.graph.num_nodes;
     messages_.assign(2 * mrf.graph.edges.size() * std::size_t(S_), 0.0f);
     gamma_.resize(n), end_forward_.resize(n), end_backward_.resize(n);
@@ -61,9 +130,8 @@ class Trws {
       end_backward_[s] = double(chains - in) / chains;
     }
     labels_.assign(n, 0);
-    // Past L the buffers hold +infinity, for min_of.
-    const float inf = std::numeric_limits<float>::infinity();
-    later_.assign(S_, inf), hat_.assign(S_, inf), cost_.assign(S_, inf), h_.assign(S_, inf);
+    constant_.assign(nb_.edge.size(), 0.0);
+    end_min_.assign(n, 0.0f);
   }
 
   const std::vector<int>& labels() const { return labels_; }
@@ -77,42 +145,60 @@ class Trws {
   // normalised, whatever x_t, so a chain's minimum is the sum of its c's plus min(hat_end / chains_end)
   // at the node where it ends. Summed over all chains: sum_e c_e + sum_s end_s * min hat_s.
   double pass(bool forward) {
-    const int n = mrf_.graph.num_nodes;
+    const int n = mrf_.graph.num_nodes, levels = int(schedule_.level_start.size()) - 1;
+    for (int k = 0; k < levels; ++k) {
+      const int level = forward ? k : levels - 1 - k;
+      parallel_for(schedule_.level_start[level], schedule_.level_start[level + 1], 1, [&](std::int64_t lo, std::int64_t hi) {
+        Scratch scratch(S_);
+        for (std::int64_t b = lo; b < hi; ++b) {
+          const int first = schedule_.block_start[b], last = schedule_.block_start[b + 1];
+          for (int i = 0; i < last - first; ++i) visit(schedule_.node[forward ? first + i : last - 1 - i], forward, scratch);
+        }
+      });
+    }
+    // The bound summed in the sequential sweep's order, so that its bits do not depend on the threads.
     double bound = 0;
     for (int i = 0; i < n; ++i) {
       const int s = forward ? i : n - 1 - i;
-      const int lo = nb_.start[s], mid = nb_.split[s], hi = nb_.start[s + 1];
-      const int earlier_begin = forward ? lo : mid, earlier_end = forward ? mid : hi;
-      const int later_begin = forward ? mid : lo, later_end = forward ? hi : mid;
-      // hat = unary + all incoming messages (the node's reparameterised cost).
-      const float* unary = mrf_.unary.data() + std::size_t(s) * L_;
-      std::copy(unary, unary + L_, later_.data());
-      for (int j = later_begin; j < later_end; ++j) add(incoming(j), later_.data());
-      std::copy(later_.begin(), later_.begin() + L_, hat_.begin());
-      std::copy(later_.begin(), later_.begin() + L_, cost_.begin());
-      for (int j = earlier_begin; j < earlier_end; ++j) {
-        add(incoming(j), hat_.data());
-        kernel_.add_costs(nb_.edge[j], 1 - nb_.side[j], labels_[nb_.neighbour[j]], cost_.data());
-      }
-      labels_[s] = int(std::min_element(cost_.begin(), cost_.begin() + L_) - cost_.begin());
-
-      const float gamma = gamma_[s];
-      for (int j = later_begin; j < later_end; ++j) {
-        const float* back = incoming(j);
-        for (int a = 0; a < L_; ++a) h_[a] = gamma * hat_[a] - back[a];
-        float* out = outgoing(j);
-        kernel_.send(nb_.edge[j], nb_.side[j], h_.data(), out);
-        const float c = min_of(out, S_);
-        for (int b = 0; b < S_; ++b) out[b] -= c;
-        bound += c;
-      }
+      const int later_begin = forward ? nb_.split[s] : nb_.start[s], later_end = forward ? nb_.start[s + 1] : nb_.split[s];
+      for (int j = later_begin; j < later_end; ++j) bound += constant_[j];
       const double end = forward ? end_forward_[s] : end_backward_[s];
-      if (end > 0) bound += end * min_of(hat_.data(), S_);
+      if (end > 0) bound += end * end_min_[s];
     }
     return bound;
   }
 
  private:
+  // Node s in a pass: its label given its labelled neighbours, and its messages to the later ones.
+  void visit(int s, bool forward, Scratch& x) {
+    const int lo = nb_.start[s], mid = nb_.split[s], hi = nb_.start[s + 1];
+    const int earlier_begin = forward ? lo : mid, earlier_end = forward ? mid : hi;
+    const int later_begin = forward ? mid : lo, later_end = forward ? hi : mid;
+    // hat = unary + all incoming messages (the node's reparameterised cost).
+    const float* unary = mrf_.unary.data() + std::size_t(s) * L_;
+    std::copy(unary, unary + L_, x.later);
+    for (int j = later_begin; j < later_end; ++j) add(incoming(j), x.later);
+    std::copy(x.later, x.later + L_, x.hat);
+    std::copy(x.later, x.later + L_, x.cost);
+    for (int j = earlier_begin; j < earlier_end; ++j) {
+      add(incoming(j), x.hat);
+      kernel_.add_costs(nb_.edge[j], 1 - nb_.side[j], labels_[nb_.neighbour[j]], x.cost);
+    }
+    labels_[s] = int(std::min_element(x.cost, x.cost + L_) - x.cost);
+
+    const float gamma = gamma_[s];
+    for (int j = later_begin; j < later_end; ++j) {
+      const float* back = incoming(j);
+      for (int a = 0; a < L_; ++a) x.h[a] = gamma * x.hat[a] - back[a];
+      float* out = outgoing(j);
+      kernel_.send(nb_.edge[j], nb_.side[j], x.h, out);
+      const float c = min_of(out, S_);
+      for (int b = 0; b < S_; ++b) out[b] -= c;
+      constant_[j] = c;
+    }
+    end_min_[s] = min_of(x.hat, S_);
+  }
+
   // Message into endpoint k of edge e.
   float* message(int e, int k) { return messages_.data() + (2 * std::size_t(e) + k) * S_; }
   float* incoming(int j) { return message(nb_.edge[j], nb_.side[j]); }
@@ -122,14 +208,16 @@ class Trws {
   }
 
   const Mrf& mrf_;
-  MessageKernel kernel_;
+  const MessageKernel kernel_;  // shared by the threads
   Neighbours nb_;
+  Schedule schedule_;
   int L_, S_;
   std::vector<float> messages_;  // per edge, the message into endpoint 0 then into endpoint 1, S_ floats each
   std::vector<float> gamma_;
   std::vector<double> end_forward_, end_backward_;
   std::vector<int> labels_;
-  std::vector<float> later_, hat_, cost_, h_;
+  std::vector<double> constant_;  // per neighbour entry: the constant its last message was normalised by
+  std::vector<float> end_min_;    // per node: min hat after its last visit
 };
 
 void validate_options(const TrwsOptions& o) {

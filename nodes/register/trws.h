@@ -15,8 +15,9 @@ struct TrwsOptions {
 /// order and then back, each node's weight gamma = 1 / max(#lower, #higher neighbours) (its number of
 /// monotonic chains). Each pass labels every node given its already-labelled neighbours and the messages
 /// of the others, and certifies a lower bound (the sum of the chains' minima); the solution keeps the
-/// best labelling and the highest bound. Exact on chains numbered along the chain. Throws mf::Error for
-/// an invalid MRF or options.
+/// best labelling and the highest bound. Exact on chains numbered along the chain. The graph's blocks
+/// (grid_graph's 8^3) are visited in parallel where no edge joins them, with the same result as the
+/// sequential sweep, bit for bit. Throws mf::Error for an invalid MRF or options.
 MrfSolution solve_trws(const Mrf& mrf, const TrwsOptions& options = {});
 
 }  // namespace mf::nodes::registration

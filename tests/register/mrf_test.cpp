@@ -382,6 +382,40 @@ TEST_CASE("trws on a 20x20x15 grid with 31 displacement labels ends with a small
   CHECK(gap < 0.01);
 }
 
+TEST_CASE("trws gives the sequential sweep's result, bit for bit, whatever blocks it visits in parallel", "[mrf]") {
+  // One block holding every node is the sequential sweep itself; grid_graph's 8^3 blocks, single nodes
+  // (no blocks) and a random partition (cyclic between blocks: refused, single nodes instead) must agree.
+  const int nx = 19, ny = 17, nz = 11;
+  Mrf m;
+  m.graph = grid_graph(nx, ny, nz);
+  DisplacementPairwise d;
+  d.labels = axis_labels(5, 1.0f);
+  m.num_labels = int(d.labels.size());
+  Rng rng(12);
+  for (int v = 0; v < m.graph.num_nodes; ++v) {
+    for (std::size_t l = 0; l < d.labels.size(); ++l) m.unary.push_back(rng.uniform(0, 4));
+    d.node_offset.push_back({rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1)});
+  }
+  d.edge_weight.assign(m.graph.edges.size(), 0.3f);
+  m.pairwise = d;
+  TrwsOptions o;
+  o.max_iterations = 4;
+  o.stall_iterations = 10;
+  Mrf sequential = m;
+  sequential.graph.block.assign(std::size_t(m.graph.num_nodes), 0);
+  const MrfSolution reference = solve_trws(sequential, o);
+  Mrf single = m, random_blocks = m;
+  single.graph.block.clear();
+  for (auto& b : random_blocks.graph.block) b = int(rng.uniform(0, 50));
+  for (const Mrf* variant : {&m, &single, &random_blocks}) {
+    const MrfSolution s = solve_trws(*variant, o);
+    CHECK(s.labels == reference.labels);
+    CHECK(s.energy == reference.energy);
+    CHECK(s.bound_per_iteration == reference.bound_per_iteration);
+    CHECK(s.energy_per_iteration == reference.energy_per_iteration);
+  }
+}
+
 TEST_CASE("an inconsistent mrf is refused with the field that is wrong", "[mrf]") {
   Mrf m;
   m.graph = chain_graph(2);
