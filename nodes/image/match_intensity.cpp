@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
+
+#include "framework/context.h"
 
 namespace mf::nodes::image {
 
@@ -31,7 +34,7 @@ double otsu_threshold(const std::vector<float>& values) {
 
 namespace {
 
-// The image's foreground intensities, sorted: inside the mask, or above Otsu's threshold.
+// The image's foreground intensities (in no order): inside the mask, or above Otsu's threshold.
 std::vector<float> foreground(const Image& img, const Image* mask, const char* which) {
   std::vector<float> fg;
   if (mask) {
@@ -49,30 +52,48 @@ std::vector<float> foreground(const Image& img, const Image* mask, const char* w
   if (fg.size() < 100)
     throw Error(std::string("the ") + which + " image's foreground has " + std::to_string(fg.size()) + " voxels",
                 std::string("give a ") + which + "_mask, or check that the image has contrast");
-  std::sort(fg.begin(), fg.end());
   return fg;
 }
 
-double percentile(const std::vector<float>& sorted, double pct) {
-  const double pos = pct / 100 * static_cast<double>(sorted.size() - 1);
-  const auto i = static_cast<std::size_t>(pos);
-  const double f = pos - static_cast<double>(i);
-  return i + 1 < sorted.size() ? sorted[i] * (1 - f) + sorted[i + 1] * f : sorted[i];
+// The percentiles of `values` (linear between ranks), exactly as from the sorted values, but by selecting
+// only the ranks needed (a sort of a head's ~10^7 foreground voxels took most of this node's time).
+std::vector<double> percentiles_of(std::vector<float> values, const std::vector<double>& pcts) {
+  const std::size_t n = values.size();
+  std::vector<std::size_t> ranks;
+  for (double pct : pcts) {
+    const auto i = static_cast<std::size_t>(pct / 100 * static_cast<double>(n - 1));
+    ranks.push_back(i);
+    if (i + 1 < n) ranks.push_back(i + 1);
+  }
+  std::sort(ranks.begin(), ranks.end());
+  ranks.erase(std::unique(ranks.begin(), ranks.end()), ranks.end());
+  std::map<std::size_t, float> sorted_at;
+  std::size_t begin = 0;  // everything before `begin` is placed: no larger than what follows
+  for (std::size_t r : ranks) {
+    std::nth_element(values.begin() + static_cast<std::ptrdiff_t>(begin), values.begin() + static_cast<std::ptrdiff_t>(r), values.end());
+    sorted_at[r] = values[r];
+    begin = r + 1;
+  }
+  auto sorted = [&](std::size_t r) { return sorted_at.at(r); };
+  std::vector<double> out;
+  for (double pct : pcts) {
+    const double pos = pct / 100 * static_cast<double>(n - 1);
+    const auto i = static_cast<std::size_t>(pos);
+    const double f = pos - static_cast<double>(i);
+    out.push_back(i + 1 < n ? sorted(i) * (1 - f) + sorted(i + 1) * f : sorted(i));
+  }
+  return out;
 }
 
 }  // namespace
 
 MatchIntensityOut match_intensity_run(const MatchIntensityIn& in, const MatchIntensityParams& p, const Context&) {
-  const auto mov = foreground(*in.moving, in.moving_mask.get(), "moving");
-  const auto fix = foreground(*in.fixed, in.fixed_mask.get(), "fixed");
-  std::vector<double> from, to;
+  const std::vector<double> from = percentiles_of(foreground(*in.moving, in.moving_mask.get(), "moving"), p.percentiles);
+  const std::vector<double> to = percentiles_of(foreground(*in.fixed, in.fixed_mask.get(), "fixed"), p.percentiles);
   auto landmarks = std::make_shared<Scalars>();
-  for (double pct : p.percentiles) {
-    from.push_back(percentile(mov, pct));
-    to.push_back(percentile(fix, pct));
-    landmarks->set("moving_p" + std::to_string(static_cast<int>(pct)), from.back(), "intensity")
-        .set("fixed_p" + std::to_string(static_cast<int>(pct)), to.back(), "intensity");
-  }
+  for (std::size_t i = 0; i < p.percentiles.size(); ++i)
+    landmarks->set("moving_p" + std::to_string(static_cast<int>(p.percentiles[i])), from[i], "intensity")
+        .set("fixed_p" + std::to_string(static_cast<int>(p.percentiles[i])), to[i], "intensity");
   for (std::size_t i = 1; i < from.size(); ++i)
     if (!(from[i] > from[i - 1]))
       throw Error("the moving image's foreground has the same intensity at percentiles " + std::to_string(p.percentiles[i - 1]) +
@@ -81,13 +102,15 @@ MatchIntensityOut match_intensity_run(const MatchIntensityIn& in, const MatchInt
   auto out = std::make_shared<Image>(in.moving->grid);
   // Piecewise linear through the landmarks; below the first and above the last, the end segments extended.
   const std::size_t n = from.size();
-  for (std::size_t v = 0; v < out->data.size(); ++v) {
-    const double x = in.moving->data[v];
-    const std::size_t seg =
-        std::clamp<std::size_t>(static_cast<std::size_t>(std::upper_bound(from.begin(), from.end(), x) - from.begin()), 1, n - 1);
-    const double t = (x - from[seg - 1]) / (from[seg] - from[seg - 1]);
-    out->data[v] = static_cast<float>(to[seg - 1] + t * (to[seg] - to[seg - 1]));
-  }
+  parallel_for(0, static_cast<std::int64_t>(out->data.size()), 1 << 16, [&](std::int64_t lo, std::int64_t hi) {
+    for (std::int64_t v = lo; v < hi; ++v) {
+      const double x = in.moving->data[v];
+      const std::size_t seg =
+          std::clamp<std::size_t>(static_cast<std::size_t>(std::upper_bound(from.begin(), from.end(), x) - from.begin()), 1, n - 1);
+      const double t = (x - from[seg - 1]) / (from[seg] - from[seg - 1]);
+      out->data[v] = static_cast<float>(to[seg - 1] + t * (to[seg] - to[seg - 1]));
+    }
+  });
   return {out, landmarks};
 }
 
