@@ -213,13 +213,27 @@ Image warp_image(const Image& moving, const Grid& target, const Transform& t, In
   Image out(target);
   const ImageSampler sampler(moving, mode);
   const TransformSampler chain(t);
+  // A dense field on the target grid itself (transform.from_field's): its value at each voxel is read
+  // directly rather than interpolated at a point that lies on that voxel anyway.
+  const Field* own = t.elements.size() == 1 && t.elements[0].kind == TransformElement::Kind::Displacement &&
+                             t.elements[0].field->grid.same_geometry(target)
+                         ? t.elements[0].field.get()
+                         : nullptr;
   const std::int64_t nx = target.dims[0], ny = target.dims[1];
   parallel_for(0, target.dims[1] * target.dims[2], 4, [&](std::int64_t lo, std::int64_t hi) {
     for (std::int64_t row = lo; row < hi; ++row) {
       const double j = static_cast<double>(row % ny), k = static_cast<double>(row / ny);
       float* dst = &out.data[static_cast<std::size_t>(nx * row)];
-      for (std::int64_t i = 0; i < nx; ++i)
-        dst[i] = sampler.at_world(chain.apply(target.to_world({static_cast<double>(i), j, k})), outside);
+      for (std::int64_t i = 0; i < nx; ++i) {
+        auto x = target.to_world({static_cast<double>(i), j, k});
+        if (own) {
+          const float* u = &own->data[3 * static_cast<std::size_t>(i + nx * row)];
+          for (int a = 0; a < 3; ++a) x[a] += u[a];
+        } else {
+          x = chain.apply(x);
+        }
+        dst[i] = sampler.at_world(x, outside);
+      }
     }
   });
   return out;

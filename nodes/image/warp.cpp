@@ -11,7 +11,7 @@ WarpOut warp_run(const WarpIn& in, const WarpParams& p, const Context&) {
 }
 
 NodeType warp_node() {
-  return NodeSpec<WarpIn, WarpOut, WarpParams>("image.warp", 1)
+  return NodeSpec<WarpIn, WarpOut, WarpParams>("image.warp", 2)
       .doc("Resamples an image at T(x) for every voxel x of the reference grid (the transform maps reference "
            "points to image points, as registration's transforms do).")
       .input("image", &WarpIn::image, "image to resample (the moving image)")

@@ -92,6 +92,24 @@ TEST_CASE("image.warp through a one-voxel translation shifts the image by one vo
   }
 }
 
+TEST_CASE("warping through a dense field on the target grid reads it at each voxel, as the general chain samples it") {
+  const Image moving = random_image({12, 10, 8}, 3);
+  Image target = random_image({9, 7, 6}, 4);
+  target.grid.origin = {-1, 5, 11};
+  auto field = std::make_shared<Field>(target.grid);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> u(-2, 2);
+  for (auto& v : field->data) v = u(rng);
+  const auto dense = Transform().prepend(TransformElement::displacement(field));
+  // The same field followed by an identity affine: no longer a lone field, so the general path.
+  const auto chained = dense->append(TransformElement::affine({1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1}));
+  for (auto mode : {Interpolation::Linear, Interpolation::Cubic}) {
+    const Image fast = warp_image(moving, target.grid, *dense, mode, -1.0f);
+    const Image general = warp_image(moving, target.grid, *chained, mode, -1.0f);
+    for (std::size_t v = 0; v < fast.data.size(); ++v) CHECK(fast.data[v] == Approx(general.data[v]).margin(1e-3));
+  }
+}
+
 TEST_CASE("image.resample keeps world positions: a linear ramp is sampled exactly on a coarser grid") {
   Grid g;
   g.dims = {21, 11, 1};
