@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 
 #include "framework/context.h"
 #include "nodes/image/interpolate.h"
@@ -17,6 +18,7 @@ struct Window {
   std::vector<std::int64_t> voxels;
   std::vector<float> weights;
   std::int64_t box_lo[3], box_hi[3];  ///< the voxels' index bounding box
+  std::vector<double> axis_weight;    ///< scratch: the 1D factors along each axis of the box
 };
 
 // The centred cubic B-spline basis (2/3 at 0, 1/6 at +-1, 0 beyond +-2).
@@ -27,8 +29,21 @@ double bspline_basis(double x) {
   return 2.0 / 3 - x * x + x * x * x / 2;
 }
 
-void collect_window(const Grid& g, const Grid& lattice, const IndexMap& to_lattice, std::int64_t p, const Image* mask,
-                    double support, Window& win) {
+// Where the lattice has the working grid's orientation: lattice index t_a = t0[a] + i_a step[a].
+struct AxisMaps {
+  std::array<double, 3> t0, step;
+};
+
+std::optional<AxisMaps> axis_maps(const Grid& g, const Grid& lattice, const IndexMap& to_lattice) {
+  if (!lattice.same_orientation(g)) return std::nullopt;
+  AxisMaps m;
+  m.t0 = to_lattice(g.to_world({0, 0, 0}));
+  for (int a = 0; a < 3; ++a) m.step[a] = g.spacing[a] / lattice.spacing[a];
+  return m;
+}
+
+void collect_window(const Grid& g, const Grid& lattice, const IndexMap& to_lattice, const std::optional<AxisMaps>& axes,
+                    std::int64_t p, const Image* mask, double support, Window& win) {
   const std::int64_t li = p % lattice.dims[0], lj = (p / lattice.dims[0]) % lattice.dims[1], lk = p / (lattice.dims[0] * lattice.dims[1]);
   const std::array<double, 3> c{double(li), double(lj), double(lk)};
   std::array<double, 3> lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
@@ -46,6 +61,39 @@ void collect_window(const Grid& g, const Grid& lattice, const IndexMap& to_latti
   for (int a = 0; a < 3; ++a) {
     b0[a] = std::max<std::int64_t>(0, static_cast<std::int64_t>(std::ceil(lo[a] - 1e-9)));
     b1[a] = std::min<std::int64_t>(g.dims[a] - 1, static_cast<std::int64_t>(std::floor(hi[a] + 1e-9)));
+  }
+  if (axes) {
+    // The lattice has the grid's orientation: a voxel's lattice offset along axis a depends on its index
+    // along a only, so the weight is a product of three 1D factors.
+    std::vector<double>& w1 = win.axis_weight;
+    std::size_t at[3];
+    w1.clear();
+    for (int a = 0; a < 3; ++a) {
+      at[a] = w1.size();
+      for (std::int64_t i = b0[a]; i <= b1[a]; ++i) {
+        double w = 1;
+        if (lattice.dims[a] > 1) {
+          const double off = axes->t0[a] + static_cast<double>(i) * axes->step[a] - c[a];
+          w = off < -support || off >= support ? 0.0 : bspline_basis(off);
+        }
+        w1.push_back(w);
+      }
+    }
+    for (std::int64_t k = b0[2]; k <= b1[2]; ++k) {
+      const double wk = w1[at[2] + std::size_t(k - b0[2])];
+      if (wk == 0) continue;
+      for (std::int64_t j = b0[1]; j <= b1[1]; ++j) {
+        const double wjk = w1[at[1] + std::size_t(j - b0[1])] * wk;
+        if (wjk == 0) continue;
+        const std::int64_t row = g.index(0, j, k);
+        for (std::int64_t i = b0[0]; i <= b1[0]; ++i) {
+          const double w = w1[at[0] + std::size_t(i - b0[0])] * wjk;
+          const std::int64_t v = row + i;
+          if (w > 0 && (!mask || mask->data[v] > 0.5f)) win.voxels.push_back(v), win.weights.push_back(static_cast<float>(w));
+        }
+      }
+    }
+    return;
   }
   for (std::int64_t k = b0[2]; k <= b1[2]; ++k)
     for (std::int64_t j = b0[1]; j <= b1[1]; ++j)
@@ -170,6 +218,7 @@ std::vector<float> data_cost(const Image& fixed, const Image& warped, const Imag
   const int num_labels = static_cast<int>(labels.size());
   std::vector<float> unary(static_cast<std::size_t>(num_points * num_labels), 0.0f);
   const IndexMap to_lattice(lattice);
+  const auto axes = axis_maps(g, lattice, to_lattice);
   const ImageSampler sampler(warped, Interpolation::Linear);
   const auto [flo, fhi] = std::minmax_element(fixed.data.begin(), fixed.data.end());
   const auto [mlo, mhi] = std::minmax_element(warped.data.begin(), warped.data.end());
@@ -187,7 +236,7 @@ std::vector<float> data_cost(const Image& fixed, const Image& warped, const Imag
     std::vector<float> f, m;
     std::vector<std::array<double, 3>> base;
     for (std::int64_t p = lo; p < hi; ++p) {
-      collect_window(g, lattice, to_lattice, p, mask, support, win);
+      collect_window(g, lattice, to_lattice, axes, p, mask, support, win);
       if (win.voxels.size() < 8) continue;
       f.resize(win.voxels.size());
       m.resize(win.voxels.size());

@@ -61,16 +61,22 @@ TEST_CASE("data costs equal the weighted SAD computed voxel by voxel, inside and
   std::uniform_real_distribution<float> u(0, 100);
   for (auto& v : fixed.data) v = u(rng);
   for (auto& v : warped.data) v = u(rng);
-  const Grid lattice = covering_lattice(g, 8.0);
-  const auto labels = axis_labels(lattice, 3, {2.7, 2.7, 3.1});
-  for (double support : {0.5, 1.0}) {
-    const auto unary = data_cost(fixed, warped, nullptr, lattice, labels, Metric::Sad, support);
-    const int nl = static_cast<int>(labels.size());
-    // Every control point: border ones take the clamped path, interior ones the unclamped one.
-    for (std::int64_t p = 0; p < lattice.voxel_count(); p += 3)
-      for (int l = 0; l < nl; l += 2) {
-        INFO("support " << support << " point " << p << " label " << l);
-        CHECK(unary[p * nl + l] == Approx(brute_force_sad(fixed, warped, lattice, p, labels[l], support)).epsilon(1e-4));
-      }
+  // The lattice as the registration builds it (the grid's orientation: separable window weights), and
+  // turned by 0.2 rad about z (the general path).
+  Grid turned = covering_lattice(g, 8.0);
+  const double c = std::cos(0.2), s = std::sin(0.2);
+  turned.direction = {c, -s, 0, s, c, 0, 0, 0, 1};
+  for (const Grid& lattice : {covering_lattice(g, 8.0), turned}) {
+    const auto labels = axis_labels(lattice, 3, {2.7, 2.7, 3.1});
+    for (double support : {0.5, 1.0}) {
+      const auto unary = data_cost(fixed, warped, nullptr, lattice, labels, Metric::Sad, support);
+      const int nl = static_cast<int>(labels.size());
+      // Every control point: border ones take the clamped path, interior ones the unclamped one.
+      for (std::int64_t p = 0; p < lattice.voxel_count(); p += 3)
+        for (int l = 0; l < nl; l += 2) {
+          INFO("support " << support << " point " << p << " label " << l);
+          CHECK(unary[p * nl + l] == Approx(brute_force_sad(fixed, warped, lattice, p, labels[l], support)).epsilon(1e-4));
+        }
+    }
   }
 }
