@@ -218,6 +218,9 @@ class Executor {
     std::vector<int> roots;
     for (std::size_t i = 0; i < pipe_.nodes.size(); ++i)
       if (pending_[i] == 0) roots.push_back(static_cast<int>(i));
+    previous_outputs_ = load_output_stamps(cache_, pipe_);
+    output_records_.resize(pipe_.outputs.size());
+    output_started_.assign(pipe_.outputs.size(), 0);
     for (int i : roots) group_.run([this, i] { process(i); });
     group_.wait();
     write_outputs(report);
@@ -262,6 +265,14 @@ class Executor {
 
   void finish(int i) {
     if (opt_.progress) opt_.progress->finished(records_[i]);
+    // The graph outputs this node feeds are written now, while later nodes run, not after the last one.
+    if (status_of(i) == NodeStatus::Ran || status_of(i) == NodeStatus::Cached)
+      for (std::size_t k = 0; k < pipe_.outputs.size(); ++k) {
+        const auto& from = pipe_.outputs[k].from;
+        if (from.kind != Source::Kind::NodeOutput || from.index != i) continue;
+        output_started_[k] = 1;
+        group_.run([this, k] { write_output(k); });
+      }
     const auto& inst = pipe_.nodes[i];
     for (const auto& s : inst.inputs)
       if (s.kind != Source::Kind::None) slot_of(s).release();
@@ -464,33 +475,40 @@ class Executor {
     finish(i);
   }
 
-  void write_outputs(RunReport& report) {
-    auto previous = load_output_stamps(cache_, pipe_);
-    for (const auto& o : pipe_.outputs) {
-      OutputRecord rec{o.name, o.variant, o.path.string(), "skipped", {}, {}, {}};
-      // A graph input is always there by now (the run stops first when one cannot be read): an output
-      // taken straight from it converts the file.
-      const bool available = o.from.kind == Source::Kind::GraphInput ||
-                             (o.from.kind == Source::Kind::NodeOutput && (status_of(o.from.index) == NodeStatus::Ran ||
-                                                                          status_of(o.from.index) == NodeStatus::Cached));
-      if (available) {
-        rec.digest = slot_of(o.from).digest;
-        if (o.path.empty() || output_is_current(previous, o.path, rec.digest)) rec.status = "unchanged";
-        else {
-          try {
-            ValuePtr v = get_value(o.from);
-            reg_.writer_for(std::string(v->type_name()), o.path)->write(*v, o.path, context("output " + o.name, rec.warnings));
-            rec.status = "written";
-          } catch (const std::exception& e) {
-            rec.status = "failed";
-            const auto a = allocation_error(e, "cannot write '" + o.path.string() + "'", AllocationSite::File);
-            rec.error = a ? a->what() : e.what();
-          }
+  // One graph output: written unless the file already holds this digest (or it has no path).
+  void write_output(std::size_t k) {
+    const auto& o = pipe_.outputs[k];
+    OutputRecord rec{o.name, o.variant, o.path.string(), "skipped", {}, {}, {}};
+    // A graph input is always there by now (the run stops first when one cannot be read): an output
+    // taken straight from it converts the file.
+    const bool available = o.from.kind == Source::Kind::GraphInput ||
+                           (o.from.kind == Source::Kind::NodeOutput && (status_of(o.from.index) == NodeStatus::Ran ||
+                                                                        status_of(o.from.index) == NodeStatus::Cached));
+    if (available) {
+      rec.digest = slot_of(o.from).digest;
+      if (o.path.empty() || output_is_current(previous_outputs_, o.path, rec.digest)) rec.status = "unchanged";
+      else {
+        try {
+          ValuePtr v = get_value(o.from);
+          reg_.writer_for(std::string(v->type_name()), o.path)->write(*v, o.path, context("output " + o.name, rec.warnings));
+          rec.status = "written";
+        } catch (const std::exception& e) {
+          rec.status = "failed";
+          const auto a = allocation_error(e, "cannot write '" + o.path.string() + "'", AllocationSite::File);
+          rec.error = a ? a->what() : e.what();
         }
       }
-      slot_of(o.from).release();
-      report.outputs.push_back(std::move(rec));
     }
+    slot_of(o.from).release();
+    output_records_[k] = std::move(rec);
+  }
+
+  // The outputs no finished node has written (from graph inputs, or from nodes that failed), then all
+  // records in the graph's order.
+  void write_outputs(RunReport& report) {
+    for (std::size_t k = 0; k < pipe_.outputs.size(); ++k)
+      if (!output_started_[k]) write_output(k);
+    report.outputs = std::move(output_records_);
   }
 
   const Registry& reg_;
@@ -500,6 +518,9 @@ class Executor {
   std::vector<std::unique_ptr<Slot>> inputs_;
   std::vector<InputRecord> input_records_;
   std::vector<std::vector<std::unique_ptr<Slot>>> outputs_;
+  OutputStamps previous_outputs_;           // digests the output files held after the last run
+  std::vector<OutputRecord> output_records_;  // by graph output
+  std::vector<char> output_started_;        // by graph output: its writer was started when its node finished
   std::vector<NodeRecord> records_;
   std::vector<std::vector<int>> successors_;
   std::vector<std::atomic<int>> pending_;
