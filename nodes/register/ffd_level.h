@@ -34,7 +34,7 @@ struct FfdLevelParams {
   double support = 0.5;             ///< data window half-width, in control spacings
   double working_spacing_mm = 0.0;  ///< voxel size of the data cost; 0 = max(fixed spacing,
                                     ///< spacing / 5; spacing / 10 for nmi)
-  int solver_iterations = 5;        ///< TRW-S at most (realreg case A: 5, 10 and 30 give the same field)
+  int solver_iterations = 3;        ///< TRW-S at most (realreg case A: 3, 5, 10 and 30 give the same head overlap)
 };
 
 FfdLevelOut ffd_level_run(const FfdLevelIn& in, const FfdLevelParams& p, const Context& ctx);
