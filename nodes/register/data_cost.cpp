@@ -174,7 +174,7 @@ struct Shift {
   std::int64_t offset[8];
 };
 
-Shift make_shift(const std::array<double, 3>& index, const Grid& g) {
+Shift make_shift(const std::array<double, 3>& index, const std::array<std::int64_t, 3>& dims) {
   Shift s;
   s.index = index;
   double frac[3];
@@ -184,7 +184,7 @@ Shift make_shift(const std::array<double, 3>& index, const Grid& g) {
     frac[a] = index[a] - f;
     s.has_upper[a] = frac[a] > 0;
   }
-  const std::int64_t sx = 1, sy = g.dims[0], sz = g.dims[0] * g.dims[1];
+  const std::int64_t sx = 1, sy = dims[0], sz = dims[0] * dims[1];
   for (int c = 0; c < 8; ++c) {
     double w = 1;
     std::int64_t off = s.floor[0] * sx + s.floor[1] * sy + s.floor[2] * sz;
@@ -201,10 +201,41 @@ Shift make_shift(const std::array<double, 3>& index, const Grid& g) {
   return s;
 }
 
-// Whether every voxel of the window, shifted, has its 8 taps inside the grid.
-bool shift_inside(const Window& win, const Shift& s, const Grid& g) {
+// The warped image with `margin` voxels of its border values replicated beyond each face: a shifted
+// window that leaves the grid reads there what the clamped sampling reads, on the fast path (a third of a
+// head's control points have windows at the border).
+struct Padded {
+  std::array<std::int64_t, 3> dims, margin;
+  std::vector<float> data;
+  std::int64_t index(std::int64_t i, std::int64_t j, std::int64_t k) const {
+    return (i + margin[0]) + dims[0] * ((j + margin[1]) + dims[1] * (k + margin[2]));
+  }
+};
+
+Padded padded(const Image& img, const std::array<std::int64_t, 3>& margin) {
+  Padded p;
+  const auto& d = img.grid.dims;
+  p.margin = margin;
+  for (int a = 0; a < 3; ++a) p.dims[a] = d[a] + 2 * margin[a];
+  p.data.resize(static_cast<std::size_t>(p.dims[0] * p.dims[1] * p.dims[2]));
+  parallel_for(0, p.dims[1] * p.dims[2], 16, [&](std::int64_t lo, std::int64_t hi) {
+    for (std::int64_t row = lo; row < hi; ++row) {
+      const std::int64_t j = std::clamp<std::int64_t>(row % p.dims[1] - margin[1], 0, d[1] - 1);
+      const std::int64_t k = std::clamp<std::int64_t>(row / p.dims[1] - margin[2], 0, d[2] - 1);
+      const float* src = &img.data[static_cast<std::size_t>(d[0] * (j + d[1] * k))];
+      float* dst = &p.data[static_cast<std::size_t>(p.dims[0] * row)];
+      for (std::int64_t i = 0; i < p.dims[0]; ++i) dst[i] = src[std::clamp<std::int64_t>(i - margin[0], 0, d[0] - 1)];
+    }
+  });
+  return p;
+}
+
+// Whether every voxel of the window, shifted, has its taps inside the padded image.
+bool shift_inside(const Window& win, const Shift& s, const Padded& pad) {
   for (int a = 0; a < 3; ++a)
-    if (win.box_lo[a] + s.floor[a] < 0 || win.box_hi[a] + s.floor[a] + (s.has_upper[a] ? 1 : 0) > g.dims[a] - 1) return false;
+    if (win.box_lo[a] + pad.margin[a] + s.floor[a] < 0 ||
+        win.box_hi[a] + pad.margin[a] + s.floor[a] + (s.has_upper[a] ? 1 : 0) > pad.dims[a] - 1)
+      return false;
   return true;
 }
 
@@ -223,36 +254,46 @@ std::vector<float> data_cost(const Image& fixed, const Image& warped, const Imag
   const auto [flo, fhi] = std::minmax_element(fixed.data.begin(), fixed.data.end());
   const auto [mlo, mhi] = std::minmax_element(warped.data.begin(), warped.data.end());
   // A label's shift in working-grid index units (the grid is linear, so the same everywhere).
-  std::vector<Shift> shift;
+  std::vector<std::array<double, 3>> shift_index;
   const IndexMap to_index(g);
   const std::array<double, 3> zero = to_index(g.origin);
+  std::array<std::int64_t, 3> margin{0, 0, 0};
   for (int l = 0; l < num_labels; ++l) {
     const auto t = to_index({g.origin[0] + labels[l][0], g.origin[1] + labels[l][1], g.origin[2] + labels[l][2]});
-    shift.push_back(make_shift({t[0] - zero[0], t[1] - zero[1], t[2] - zero[2]}, g));
+    shift_index.push_back({t[0] - zero[0], t[1] - zero[1], t[2] - zero[2]});
+    for (int a = 0; a < 3; ++a)
+      if (g.dims[a] > 1) margin[a] = std::max(margin[a], static_cast<std::int64_t>(std::ceil(std::abs(shift_index.back()[a]))) + 1);
   }
-  const float* w_data = warped.data.data();
+  const Padded pad = padded(warped, margin);
+  std::vector<Shift> shift;
+  for (const auto& t : shift_index) shift.push_back(make_shift(t, pad.dims));
+  const float* w_data = pad.data.data();
   parallel_for(0, num_points, 4, [&](std::int64_t lo, std::int64_t hi) {
     Window win;
     std::vector<float> f, m;
     std::vector<std::array<double, 3>> base;
+    std::vector<std::int64_t> at_pad;  // each window voxel's index in the padded image
     for (std::int64_t p = lo; p < hi; ++p) {
       collect_window(g, lattice, to_lattice, axes, p, mask, support, win);
       if (win.voxels.size() < 8) continue;
       f.resize(win.voxels.size());
       m.resize(win.voxels.size());
       base.resize(win.voxels.size());
+      at_pad.resize(win.voxels.size());
       double sum_w = 0;
       for (float w : win.weights) sum_w += w;
       for (std::size_t i = 0; i < win.voxels.size(); ++i) {
         const std::int64_t v = win.voxels[i];
         f[i] = fixed.data[v];
-        base[i] = {double(v % g.dims[0]), double((v / g.dims[0]) % g.dims[1]), double(v / (g.dims[0] * g.dims[1]))};
+        const std::int64_t vi = v % g.dims[0], vj = (v / g.dims[0]) % g.dims[1], vk = v / (g.dims[0] * g.dims[1]);
+        base[i] = {double(vi), double(vj), double(vk)};
+        at_pad[i] = pad.index(vi, vj, vk);
       }
       for (int l = 0; l < num_labels; ++l) {
         const Shift& sh = shift[l];
-        if (shift_inside(win, sh, g)) {
+        if (shift_inside(win, sh, pad)) {
           const std::size_t n = base.size();
-          const std::int64_t* vox = win.voxels.data();
+          const std::int64_t* vox = at_pad.data();
           if (sh.taps == 2) {  // the common case, unrolled
             const float w0 = sh.weight[0], w1 = sh.weight[1];
             const float* p0 = w_data + sh.offset[0];
@@ -267,7 +308,8 @@ std::vector<float> data_cost(const Image& fixed, const Image& warped, const Imag
             }
           }
         } else {
-          // Beyond the grid the warped image continues as its border value (no artificial edge at the FOV).
+          // Beyond the grid the warped image continues as its border value (no artificial edge at the FOV);
+          // the padding covers every label's shift, so this is for flat axes only.
           for (std::size_t i = 0; i < base.size(); ++i) {
             std::array<double, 3> q{base[i][0] + sh.index[0], base[i][1] + sh.index[1], base[i][2] + sh.index[2]};
             for (int a = 0; a < 3; ++a) q[a] = std::clamp(q[a], 0.0, static_cast<double>(g.dims[a] - 1));

@@ -71,7 +71,7 @@ TEST_CASE("data costs equal the weighted SAD computed voxel by voxel, inside and
     for (double support : {0.5, 1.0}) {
       const auto unary = data_cost(fixed, warped, nullptr, lattice, labels, Metric::Sad, support);
       const int nl = static_cast<int>(labels.size());
-      // Every control point: border ones take the clamped path, interior ones the unclamped one.
+      // Every control point: border ones read the replicated border, interior ones the image itself.
       for (std::int64_t p = 0; p < lattice.voxel_count(); p += 3)
         for (int l = 0; l < nl; l += 2) {
           INFO("support " << support << " point " << p << " label " << l);
