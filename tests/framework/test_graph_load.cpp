@@ -12,9 +12,6 @@ const char* kHead =
     "nodes:\n"
     "  p: {type: image.phantom, params: {dims: [4, 4, 4]}}\n";
 
-std::string where(const fs::path& g, int line, int column) {
-  return g.string() + ":" + std::to_string(line) + ":" + std::to_string(column);
-}
 
 std::vector<std::string> lines_of(const std::vector<Diagnostic>& diags) {
   std::vector<std::string> out;

@@ -6,10 +6,6 @@ namespace mf::test {
 
 namespace {
 
-std::string where(const fs::path& g, int line, int column) {
-  return g.string() + ":" + std::to_string(line) + ":" + std::to_string(column);
-}
-
 // test.count adds its optional inputs a and b to `value`.
 const char* kOptionalGraph =
     "morphflow: 1\n"

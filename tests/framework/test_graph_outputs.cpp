@@ -6,10 +6,6 @@ namespace mf::test {
 
 namespace {
 
-std::string where(const fs::path& g, int line, int column) {
-  return g.string() + ":" + std::to_string(line) + ":" + std::to_string(column);
-}
-
 const char* kOverwriteHelp = "help: give output 'sum' another path (in the graph, or --output sum=PATH): a run never replaces its own inputs";
 
 // Input x = d/x.mfv; output sum at `path`.

@@ -65,6 +65,11 @@ inline fs::path write_file(const fs::path& path, const std::string& text) {
   return path;
 }
 
+/// "FILE:LINE:COLUMN", as a diagnostic names a place in a graph file.
+inline std::string where(const fs::path& g, int line, int column) {
+  return g.string() + ":" + std::to_string(line) + ":" + std::to_string(column);
+}
+
 /// Writes a YAML graph into `dir` and returns its path.
 inline fs::path write_yaml(const TempDir& dir, const std::string& name, const std::string& yaml) {
   return write_file(dir / name, yaml);
