@@ -113,9 +113,12 @@ std::vector<std::array<float, 3>> nonrigid_offsets(const Transform& t, const Gri
 }
 
 double masked_metric(const Image& fixed, const Image& warped, const Image* mask, Metric metric) {
-  std::vector<float> f, m;
-  for (std::size_t v = 0; v < fixed.data.size(); ++v)
-    if (!mask || mask->data[v] > 0.5f) f.push_back(fixed.data[v]), m.push_back(warped.data[v]);
+  std::vector<float> f_masked, m_masked;
+  if (mask)
+    for (std::size_t v = 0; v < fixed.data.size(); ++v)
+      if (mask->data[v] > 0.5f) f_masked.push_back(fixed.data[v]), m_masked.push_back(warped.data[v]);
+  const std::vector<float>& f = mask ? f_masked : fixed.data;  // no copy of a whole working image per cycle
+  const std::vector<float>& m = mask ? m_masked : warped.data;
   const auto [flo, fhi] = std::minmax_element(f.begin(), f.end());
   const auto [mlo, mhi] = std::minmax_element(m.begin(), m.end());
   return metric_cost(metric, f, m, nullptr, {64, *flo, *fhi + 1e-6, *mlo, *mhi + 1e-6});
