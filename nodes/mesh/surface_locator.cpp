@@ -134,16 +134,26 @@ SurfaceLocator::SurfaceLocator(const Surface& s) {
     std::int32_t triangle;
     int local;
   };
-  std::vector<EdgeUse> uses;
-  uses.reserve(3 * n);
+  // The edge uses ordered by (lo, hi): bucketed by lo (a counting sort), then each bucket (a vertex's few
+  // edges) sorted by hi; a comparison sort of the ~10^6 uses of a head's skin took most of the build.
+  std::vector<std::int64_t> bucket(s.points.size() + 1, 0);
   for (std::size_t t = 0; t < n; ++t)
-    for (int e = 0; e < 3; ++e) {
-      const auto u = s.triangles[t][e], v = s.triangles[t][(e + 1) % 3];
-      uses.push_back({std::min(u, v), std::max(u, v), static_cast<std::int32_t>(t), e});
-    }
-  std::sort(uses.begin(), uses.end(), [](const EdgeUse& x, const EdgeUse& y) {
-    return x.lo != y.lo ? x.lo < y.lo : x.hi < y.hi;
-  });
+    for (int e = 0; e < 3; ++e) ++bucket[std::min(s.triangles[t][e], s.triangles[t][(e + 1) % 3]) + 1];
+  for (std::size_t v = 0; v < s.points.size(); ++v) bucket[v + 1] += bucket[v];
+  std::vector<EdgeUse> uses(3 * n);
+  {
+    std::vector<std::int64_t> next(bucket.begin(), bucket.end() - 1);
+    for (std::size_t t = 0; t < n; ++t)
+      for (int e = 0; e < 3; ++e) {
+        const auto u = s.triangles[t][e], v = s.triangles[t][(e + 1) % 3];
+        const auto lo = std::min(u, v);
+        uses[static_cast<std::size_t>(next[lo]++)] = {lo, std::max(u, v), static_cast<std::int32_t>(t), e};
+      }
+  }
+  for (std::size_t v = 0; v < s.points.size(); ++v)
+    std::sort(uses.begin() + bucket[v], uses.begin() + bucket[v + 1], [](const EdgeUse& x, const EdgeUse& y) {
+      return x.hi != y.hi ? x.hi < y.hi : x.triangle < y.triangle;
+    });
   edge_of_.resize(n);
   for (std::size_t i = 0; i < uses.size();) {
     std::size_t j = i;
