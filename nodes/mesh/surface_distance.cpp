@@ -37,6 +37,61 @@ double quantile(const std::vector<double>& sorted, double q) {
   return sorted[lo] + (at - static_cast<double>(lo)) * (sorted[hi] - sorted[lo]);
 }
 
+// The nearest surface points of `queries`, exactly as one index over the whole surface gives them, but
+// with the index built only over the triangles near the queries: a face mesh's few hundred skin nodes
+// against a whole head's skin (320k triangles, whose index was most of an incremental rerun). Kept: the
+// triangles meeting the queries' box grown by `reach`, and by the largest triangle beyond it, so that each
+// kept triangle meeting the inner box has all its neighbours (and so its pseudo-normals). A hit no
+// farther than the inner box's faces is exact (every other triangle lies beyond them); any other query
+// is answered by the whole surface's index.
+std::vector<SurfaceHit> nearest_points(const Surface& surface, const std::vector<std::array<double, 3>>& queries) {
+  std::vector<SurfaceHit> hits(queries.size());
+  if (queries.empty()) return hits;
+  constexpr double kReach = 10;  // mm: the distances measured are a few mm
+  std::array<double, 3> lo = queries[0], hi = queries[0];
+  for (const auto& q : queries)
+    for (int a = 0; a < 3; ++a) lo[a] = std::min(lo[a], q[a] - kReach), hi[a] = std::max(hi[a], q[a] + kReach);
+  double largest = 0;
+  for (const auto& t : surface.triangles)
+    for (int a = 0; a < 3; ++a) {
+      const double x0 = surface.points[t[0]][a], x1 = surface.points[t[1]][a], x2 = surface.points[t[2]][a];
+      largest = std::max(largest, std::max({x0, x1, x2}) - std::min({x0, x1, x2}));
+    }
+  Surface near;
+  near.points = surface.points;
+  for (const auto& t : surface.triangles) {
+    bool meets = true;
+    for (int a = 0; a < 3 && meets; ++a) {
+      const double x0 = surface.points[t[0]][a], x1 = surface.points[t[1]][a], x2 = surface.points[t[2]][a];
+      meets = std::max({x0, x1, x2}) >= lo[a] - largest && std::min({x0, x1, x2}) <= hi[a] + largest;
+    }
+    if (meets) near.triangles.push_back(t);
+  }
+  std::vector<std::size_t> redo;
+  if (!near.triangles.empty() && near.triangles.size() < surface.triangles.size()) {
+    const SurfaceLocator locator(near);
+    std::vector<char> exact(queries.size(), 0);
+    parallel_for(0, static_cast<std::int64_t>(queries.size()), 256, [&](std::int64_t b, std::int64_t e) {
+      for (std::int64_t i = b; i < e; ++i) {
+        hits[i] = locator.nearest(queries[i]);
+        double room = 1e300;  // distance from the query to the inner box's faces
+        for (int a = 0; a < 3; ++a) room = std::min({room, queries[i][a] - lo[a], hi[a] - queries[i][a]});
+        exact[i] = hits[i].distance <= room;
+      }
+    });
+    for (std::size_t i = 0; i < queries.size(); ++i)
+      if (!exact[i]) redo.push_back(i);
+  } else {
+    for (std::size_t i = 0; i < queries.size(); ++i) redo.push_back(i);
+  }
+  if (redo.empty()) return hits;
+  const SurfaceLocator whole(surface);
+  parallel_for(0, static_cast<std::int64_t>(redo.size()), 256, [&](std::int64_t b, std::int64_t e) {
+    for (std::int64_t i = b; i < e; ++i) hits[redo[i]] = whole.nearest(queries[redo[i]]);
+  });
+  return hits;
+}
+
 }  // namespace
 
 std::vector<std::int64_t> select_nodes(const Mesh& mesh, const std::string& node_set, const std::string& nodes) {
@@ -109,15 +164,12 @@ SurfaceDistanceOut surface_distance_run(const SurfaceDistanceIn& in, const Surfa
     chosen = std::move(kept);
   }
 
-  const SurfaceLocator locator(*in.surface);
+  std::vector<std::array<double, 3>> queries;
+  queries.reserve(chosen.size());
+  for (const auto n : chosen) queries.push_back(m.points[n]);
+  const auto hits = nearest_points(*in.surface, queries);
   std::vector<double> d(chosen.size()), s(chosen.size());
-  parallel_for(0, static_cast<std::int64_t>(chosen.size()), 256, [&](std::int64_t lo, std::int64_t hi) {
-    for (std::int64_t i = lo; i < hi; ++i) {
-      const auto hit = locator.nearest(m.points[chosen[i]]);
-      d[i] = hit.distance;
-      s[i] = hit.signed_distance;
-    }
-  });
+  for (std::size_t i = 0; i < hits.size(); ++i) d[i] = hits[i].distance, s[i] = hits[i].signed_distance;
   ctx.check_cancelled();
 
   auto out = std::make_shared<Mesh>(m);
@@ -132,7 +184,7 @@ SurfaceDistanceOut surface_distance_run(const SurfaceDistanceIn& in, const Surfa
 }
 
 NodeType surface_distance_node() {
-  return NodeSpec<SurfaceDistanceIn, SurfaceDistanceOut, SurfaceDistanceParams>("mesh.surface_distance", 1)
+  return NodeSpec<SurfaceDistanceIn, SurfaceDistanceOut, SurfaceDistanceParams>("mesh.surface_distance", 2)
       .doc("Point-to-surface distance of mesh nodes (a node set, the boundary or all) to a triangle surface: exact "
            "nearest point on a triangle, signed by the pseudo-normal (outside positive; thesis eq. 5.2).")
       .input("mesh", &SurfaceDistanceIn::mesh, "mesh whose nodes are measured, world mm")

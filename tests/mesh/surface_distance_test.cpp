@@ -5,6 +5,7 @@
 
 #include "nodes/image/isosurface.h"
 #include "nodes/mesh/surface_distance.h"
+#include "nodes/mesh/surface_locator.h"
 #include "surface_fixtures.h"
 
 using namespace mf;
@@ -136,4 +137,29 @@ TEST_CASE("with an image given only the nodes inside its extent are measured", "
   g.origin = {100, 0, 0};
   CHECK_THROWS_WITH(surface_distance_run({block, cube, std::make_shared<Image>(g)}, {}, null_context()),
                     Catch::StartsWith("all 98 measured nodes are outside the 'within' image"));
+}
+
+TEST_CASE("nodes measured against a part of a large surface get what the whole surface's index gives", "[mesh][surface_distance]") {
+  // A 60 mm ball; the nodes cluster on one side (the index is built over the triangles near them), one
+  // node is 45 mm out (farther than the kept region reaches: answered by the whole surface's index).
+  const P3 c{1, 2, 3};
+  const auto ball = std::make_shared<Surface>(icosphere(c, 60, 5));
+  std::vector<P3> points;
+  for (int n = 0; n < 300; ++n) {
+    const double z = 0.7 + 0.3 * (n % 17) / 16.0, phi = n * 2.399963, s = std::sqrt(1 - z * z);
+    const double r = 60 + (-4 + 8.0 * (n % 23) / 22);
+    points.push_back({c[0] + r * s * std::cos(phi), c[1] + r * s * std::sin(phi), c[2] + r * z});
+  }
+  points.push_back({c[0], c[1], c[2] + 105});
+  const auto out = surface_distance_run({point_cloud(points), ball, nullptr}, all_nodes("d"), null_context());
+  const auto& d = point_array(*out.mesh, "d");
+  const auto& signed_d = point_array(*out.mesh, "d_signed");
+  const SurfaceLocator whole(*ball);
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    INFO("point " << i);
+    const auto hit = whole.nearest(points[i]);
+    REQUIRE(d.values[i] == hit.distance);
+    REQUIRE(signed_d.values[i] == hit.signed_distance);
+  }
+  CHECK(d.values.back() == Approx(45).margin(0.1));
 }
