@@ -60,11 +60,10 @@ struct Schedule {
 
 bool schedule_blocks(const MrfGraph& g, const std::vector<int>& block, Schedule& out) {
   const int n = g.num_nodes;
-  std::vector<int> id(n, -1), ids;  // block labels renumbered 0..B-1
-  for (int s = 0; s < n; ++s) {
-    if (id[block[s]] < 0) id[block[s]] = int(ids.size()), ids.push_back(block[s]);
-  }
-  const int B = int(ids.size());
+  std::vector<int> id(n, -1);  // block labels renumbered 0..B-1
+  int B = 0;
+  for (int s = 0; s < n; ++s)
+    if (id[block[s]] < 0) id[block[s]] = B++;
   std::vector<std::vector<int>> next(B);
   std::vector<int> indegree(B, 0);
   for (const auto& [p, q] : g.edges) {
