@@ -147,6 +147,11 @@ std::array<double, 3> TransformSampler::apply(std::array<double, 3> p) const {
   return p;
 }
 
+void TransformSampler::apply_each(std::array<double, 3>* points, std::size_t n) const {
+  for (std::size_t i = 0; i < elements_.size(); ++i)
+    for (std::size_t k = 0; k < n; ++k) points[k] = step(i, points[k], nullptr);
+}
+
 std::array<double, 3> TransformSampler::apply_with_jacobian(std::array<double, 3> p, std::array<double, 9>& jac) const {
   jac = {1, 0, 0, 0, 1, 0, 0, 0, 1};
   std::array<double, 9> local, next;
@@ -207,13 +212,15 @@ std::shared_ptr<Field> Transform::to_field(const Grid& grid) const {
   const TransformSampler chain(*this);
   const std::int64_t nx = grid.dims[0], ny = grid.dims[1];
   parallel_for(0, grid.dims[1] * grid.dims[2], 4, [&](std::int64_t lo, std::int64_t hi) {
+    std::vector<std::array<double, 3>> x(static_cast<std::size_t>(nx)), y;
     for (std::int64_t row = lo; row < hi; ++row) {
       const double j = static_cast<double>(row % ny), k = static_cast<double>(row / ny);
+      for (std::int64_t i = 0; i < nx; ++i) x[i] = grid.to_world({static_cast<double>(i), j, k});
+      y = x;
+      chain.apply_each(y.data(), y.size());
       for (std::int64_t i = 0; i < nx; ++i) {
-        const auto x = grid.to_world({static_cast<double>(i), j, k});
-        const auto y = chain.apply(x);
         float* u = &field->data[3 * static_cast<std::size_t>(i + nx * row)];
-        for (int a = 0; a < 3; ++a) u[a] = static_cast<float>(y[a] - x[a]);
+        for (int a = 0; a < 3; ++a) u[a] = static_cast<float>(y[i][a] - x[i][a]);
       }
     }
   });

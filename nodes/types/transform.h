@@ -69,6 +69,9 @@ class TransformSampler {
  public:
   explicit TransformSampler(const Transform& t);
   std::array<double, 3> apply(std::array<double, 3> x) const;
+  /// apply() to each of n points in place, element by element (one element's coefficients stay in cache
+  /// across the points; the same sums per point, so the same bits).
+  void apply_each(std::array<double, 3>* points, std::size_t n) const;
   /// T(x) and dT/dx (row-major 3x3), by the chain rule through every element.
   std::array<double, 3> apply_with_jacobian(std::array<double, 3> x, std::array<double, 9>& jacobian) const;
   bool is_identity() const { return elements_.empty(); }
