@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Known-field phantom benchmark (issue 10, benchmark 1): for each size, in one invocation, morphflow's
-# register_mono graph as shipped (thesis face-case settings, lambda 20), the same graph with the phantom settings
+# register_mono graph as shipped (thesis face-case settings, lambda 20), the same graph with the refinement
 # below, and the peer (elastix 5.0.1 AdvancedMeanSquares, the kit's run_elastix.sh), all on the same
 # generated pair; every field scored by the kit's own evalfield.py; wall time and peak memory by
 # /usr/bin/time. Prints one table (bench/RESULTS.md keeps the figures).
@@ -12,11 +12,9 @@ kit="$root/../shared/bench/regbench"
 mf="$root/build/tools/morphflow"
 work=$1 seed=$2
 shift 2
-# The phantom settings: coarser control grids (40/20/10 mm), 10 cycles a level, a lighter smoothness and
-# finer data grids at the coarse levels; chosen on the 128^3 seed-1 pair (bench/RESULTS.md, "tuning").
-phantom=(--set ffd1.spacing_mm=40 --set ffd2.spacing_mm=20 --set ffd3.spacing_mm=10
-         --set ffd1.working_spacing_mm=4 --set ffd2.working_spacing_mm=2.5 --set ffd3.working_spacing_mm=1.5)
-for l in ffd1 ffd2 ffd3; do phantom+=(--set "$l.lambda=20" --set "$l.cycles=10"); done
+# The refined configuration: the shipped graph with the continuous refinement on at its two coarser levels
+# (register.ffd_level's refine_iterations; off as shipped, since it costs realreg case A a little head overlap).
+refined=(--set ffd1.refine_iterations=50 --set ffd2.refine_iterations=50)
 
 table="$work/table.md"
 mkdir -p "$work"
@@ -37,9 +35,9 @@ for size in "$@"; do
   mkdir -p "$dir"
   /usr/bin/python3 "$kit/gen_phantom.py" "$nx" "$ny" "$nz" "$dir/data" "$seed"
   export REGBENCH_RESULTS="$dir/results.tsv"
-  for config in shipped phantom; do
+  for config in shipped refined; do
     args=()
-    [ "$config" = phantom ] && args=("${phantom[@]}")
+    [ "$config" = refined ] && args=("${refined[@]}")
     echo "== $size morphflow register_mono ($config)"
     rm -rf "$dir/$config"
     /usr/bin/time -v -o "$dir/time_$config.txt" "$mf" run "$root/graphs/register_mono.yaml" --cache "$dir/cache_$config" --quiet \

@@ -8,6 +8,7 @@
 #include "nodes/image/gaussian.h"
 #include "nodes/image/interpolate.h"
 #include "nodes/register/data_cost.h"
+#include "nodes/register/ffd_refine.h"
 #include "nodes/register/labels.h"
 #include "nodes/register/metric.h"
 #include "nodes/register/mrf.h"
@@ -131,6 +132,9 @@ FfdLevelOut ffd_level_run(const FfdLevelIn& in, const FfdLevelParams& p, const C
   if (!(*mmx > *mmn)) throw Error("the moving image has no contrast (every voxel is " + std::to_string(*mmn) + ")",
                                   "check that the right file is connected to `moving`");
   check_lattice(in.fixed->grid, p.spacing_mm);
+  if (p.refine_iterations > 0 && p.metric != "sad" && p.metric != "ssd")
+    throw Error("refine_iterations is set but metric is " + p.metric + ": the continuous refinement has sad and ssd only",
+                "set refine_iterations to 0, or metric to sad or ssd");
   // "mi" scores windows by pointwise MI under the level's global histogram; its level-wide figure is NMI.
   const bool pointwise_mi = p.metric == "mi";
   const Metric metric = pointwise_mi ? Metric::Nmi : metric_from_name(p.metric);
@@ -203,6 +207,19 @@ FfdLevelOut ffd_level_run(const FfdLevelIn& in, const FfdLevelParams& p, const C
     for (int a = 0; a < 3; ++a) range[a] *= p.label_factor;
     ctx.progress(static_cast<double>(c + 1) / p.cycles);
   }
+  if (p.refine_iterations > 0) {
+    ctx.check_cancelled();
+    RefineOptions o;
+    o.iterations = p.refine_iterations;
+    o.samples = p.refine_samples;
+    o.metric = metric;
+    const auto r = refine_elementary(w.fixed, warped_w, w.mask.get(), lattice, graph, edge_weight, nonrigid_offsets(*total, lattice), o);
+    total = total->prepend(TransformElement::ffd(r.ffd));
+    compose_elementary(u, *r.ffd, *total);
+    warped_w = warp_by_field(w.moving, u, 0.0f);
+    stats->set("refine_energy_before", r.energy_before).set("refine_energy_after", r.energy_after)
+        .set("refine_iterations", r.iterations).set("refine_evaluations", r.evaluations).set("refine_metric", masked_metric(w.fixed, warped_w, w.mask.get(), metric));
+  }
   const auto folds = field_folds(u);
   stats->set("metric_before", metric_before).set("metric_after", masked_metric(w.fixed, warped_w, w.mask.get(), metric))
       .set("min_jacobian", folds.min_det).set("fold_fraction", static_cast<double>(folds.folded) / static_cast<double>(u.grid.voxel_count()))
@@ -215,7 +232,7 @@ FfdLevelOut ffd_level_run(const FfdLevelIn& in, const FfdLevelParams& p, const C
 }
 
 NodeType ffd_level_node() {
-  return NodeSpec<FfdLevelIn, FfdLevelOut, FfdLevelParams>("register.ffd_level", 8)
+  return NodeSpec<FfdLevelIn, FfdLevelOut, FfdLevelParams>("register.ffd_level", 9)
       .doc("One cubic B-spline control-grid level: each cycle labels every control point with one of 6n+1 axis "
            "displacements (an MRF solved by TRW-S) and composes the resulting elementary FFD onto the transform.")
       .input("fixed", &FfdLevelIn::fixed, "the atlas image")
@@ -240,6 +257,11 @@ NodeType ffd_level_node() {
       .param("working_spacing_mm", &FfdLevelParams::working_spacing_mm, "mm", in_range(0.0, 100.0),
              "voxel size of the data cost; 0 = max(fixed spacing, spacing_mm / 5), spacing_mm / 10 for nmi")
       .param("solver_iterations", &FfdLevelParams::solver_iterations, "", in_range(1, 1000), "TRW-S iterations at most (each a forward and a backward pass)")
+      .param("refine_iterations", &FfdLevelParams::refine_iterations, "", in_range(0, 1000),
+             "after the cycles, L-BFGS-B iterations of one more elementary FFD with continuous coefficients on the same "
+             "energy (sad, ssd; 0: none)")
+      .param("refine_samples", &FfdLevelParams::refine_samples, "", in_range(std::int64_t{1000}, std::int64_t{100000000}),
+             "random working-grid points (in the mask) of the refinement's data term")
       .run(&ffd_level_run);
 }
 

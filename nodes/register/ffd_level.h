@@ -2,6 +2,7 @@
 // each cycle labels every control point with one of 6n+1 axis displacements by an MRF, and the labelling
 // becomes an elementary FFD composed onto the incoming transform.
 #pragma once
+#include <cstdint>
 #include <memory>
 #include <string>
 
@@ -35,6 +36,8 @@ struct FfdLevelParams {
   double working_spacing_mm = 0.0;  ///< voxel size of the data cost; 0 = max(fixed spacing,
                                     ///< spacing / 5; spacing / 10 for nmi)
   int solver_iterations = 3;        ///< TRW-S at most (realreg case A: 3, 5, 10 and 30 give the same head overlap)
+  int refine_iterations = 0;        ///< after the cycles, L-BFGS-B iterations of one continuous elementary FFD (0: none)
+  std::int64_t refine_samples = 50000;  ///< random working-grid points of its data term
 };
 
 FfdLevelOut ffd_level_run(const FfdLevelIn& in, const FfdLevelParams& p, const Context& ctx);

@@ -141,3 +141,40 @@ TEST_CASE("register.ffd_level refuses a spacing too coarse for the image, a fold
   CHECK_THROWS_WITH(registration::ffd_level_run({pair.fixed, pair.moving, nullptr, flat}, p, null_context()),
                     "the fixed mask is empty at the working resolution");
 }
+
+TEST_CASE("register.ffd_level's continuous refinement lowers the energy and the field error, within its bounds") {
+  const Pair pair = known_field_pair();
+  registration::FfdLevelParams p;
+  p.spacing_mm = 24;
+  p.lambda = 20;
+  const auto identity = std::make_shared<Transform>();
+  const auto discrete = registration::ffd_level_run({pair.fixed, pair.moving, identity, nullptr}, p, null_context());
+  p.refine_iterations = 30;
+  p.refine_samples = 20000;
+  const auto refined = registration::ffd_level_run({pair.fixed, pair.moving, identity, nullptr}, p, null_context());
+  // The same cycles, then one more elementary FFD.
+  REQUIRE(refined.transform->elements.size() == discrete.transform->elements.size() + 1);
+  const auto& stats = *refined.stats;
+  INFO("refinement energy " << stats.get("refine_energy_before").value() << " -> " << stats.get("refine_energy_after").value());
+  CHECK(stats.get("refine_energy_after").value() < 0.98 * stats.get("refine_energy_before").value());
+  CHECK(stats.get("refine_iterations").value() > 0);
+  CHECK(refined.stats->get("metric_after").value() < discrete.stats->get("metric_after").value());
+  const double e_discrete = mean_field_error(pair, *discrete.transform), e_refined = mean_field_error(pair, *refined.transform);
+  INFO("field error " << e_discrete << " -> " << e_refined << " mm");
+  CHECK(e_refined < e_discrete);
+  // Its coefficients stay within 0.4 spacing, so it is diffeomorphic; the whole chain does not fold.
+  const auto& ffd = *refined.transform->elements.front().bspline;
+  double largest = 0;
+  for (double c : ffd.coefficients) largest = std::max(largest, std::abs(c));
+  CHECK(largest > 0);
+  CHECK(largest <= 0.4 * 24 + 1e-9);
+  const auto jac = transform::jacobian_run({refined.transform, pair.fixed, nullptr}, {}, null_context());
+  CHECK(jac.stats->get("min_det").value() > 0);
+  // Its samples are drawn from a fixed seed: the same inputs give the same transform.
+  const auto again = registration::ffd_level_run({pair.fixed, pair.moving, identity, nullptr}, p, null_context());
+  CHECK(again.transform->digest() == refined.transform->digest());
+  // It has no NMI or NCC form: a clear error rather than a silent skip.
+  p.metric = "nmi";
+  CHECK_THROWS_WITH(registration::ffd_level_run({pair.fixed, pair.moving, identity, nullptr}, p, null_context()),
+                    "refine_iterations is set but metric is nmi: the continuous refinement has sad and ssd only");
+}
