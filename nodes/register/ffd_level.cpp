@@ -234,7 +234,8 @@ FfdLevelOut ffd_level_run(const FfdLevelIn& in, const FfdLevelParams& p, const C
 NodeType ffd_level_node() {
   return NodeSpec<FfdLevelIn, FfdLevelOut, FfdLevelParams>("register.ffd_level", 9)
       .doc("One cubic B-spline control-grid level: each cycle labels every control point with one of 6n+1 axis "
-           "displacements (an MRF solved by TRW-S) and composes the resulting elementary FFD onto the transform.")
+           "displacements (an MRF solved by TRW-S) and composes the resulting elementary FFD onto the transform; "
+           "optionally one more, with continuous coefficients (refine_iterations).")
       .input("fixed", &FfdLevelIn::fixed, "the atlas image")
       .input("moving", &FfdLevelIn::moving, "the patient image")
       .optional_input("init", &FfdLevelIn::init, "incoming fixed -> moving transform (affine, earlier levels)")
