@@ -1,14 +1,12 @@
 #include "nodes/mesh/surface_fit.h"
 
-#include <LBFGSB.h>
-
 #include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
-#include <stdexcept>
 
 #include "framework/context.h"
 #include "nodes/types/bspline.h"
+#include "nodes/types/ffd_minimise.h"
 
 namespace mf::nodes::mesh {
 
@@ -163,26 +161,9 @@ FfdFitResult fit_elementary_ffd(std::vector<Point>& points, const std::vector<Fi
 
   const auto parameters = 3 * lattice.voxel_count();
   Energy energy(starts, std::move(surfaces), std::move(supports), lattice, options);
-  Eigen::VectorXd c = Eigen::VectorXd::Zero(parameters), lower(parameters), upper(parameters);
-  for (Eigen::Index p = 0; p < parameters; ++p) {
-    const double bound = options.bound_fraction * lattice.spacing[p % 3];
-    lower[p] = -bound, upper[p] = bound;
-  }
-  Eigen::VectorXd gradient(parameters);
-  result.energy_before = energy(c, gradient);
-
-  LBFGSpp::LBFGSBParam<double> param;
-  param.max_iterations = options.iterations;
-  param.epsilon = 1e-7;
-  param.epsilon_rel = 0;
-  LBFGSpp::LBFGSBSolver<double> solver(param);
-  double value = 0;
-  try {
-    result.iterations = solver.minimize(energy, c, value, lower, upper);
-  } catch (const std::runtime_error&) {
-    // The line search gave up (a flat or kinked energy near the optimum): keep the best point seen.
-    result.iterations = options.iterations;
-  }
+  const auto m = minimise_bounded_ffd(energy, lattice, options.bound_fraction, options.iterations, 1e-7);
+  result.energy_before = m.energy_before;
+  result.iterations = m.iterations;
   result.energy_after = energy.best_energy();
 
   BSplineField field(lattice);

@@ -1,7 +1,5 @@
 #include "nodes/register/ffd_refine.h"
 
-#include <LBFGSB.h>
-
 #include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
@@ -11,6 +9,7 @@
 
 #include "framework/context.h"
 #include "nodes/image/interpolate.h"
+#include "nodes/types/ffd_minimise.h"
 
 namespace mf::nodes::registration {
 
@@ -193,29 +192,12 @@ RefineResult refine_elementary(const Image& fixed, const Image& warped, const Im
   Energy energy(samples, warped_cubic, lattice, graph, edge_weight, node_offset, static_cast<double>(cells.size()),
                 options.metric, epsilon);
 
-  const auto parameters = 3 * lattice.voxel_count();
-  Eigen::VectorXd c = Eigen::VectorXd::Zero(parameters), lower(parameters), upper(parameters);
-  for (Eigen::Index p = 0; p < parameters; ++p) {
-    const double bound = options.bound_fraction * lattice.spacing[p % 3];
-    lower[p] = -bound, upper[p] = bound;
-  }
-  Eigen::VectorXd gradient(parameters);
-  result.energy_before = energy(c, gradient);
-  LBFGSpp::LBFGSBParam<double> param;
-  param.max_iterations = options.iterations;
-  param.epsilon = 1e-8;
-  param.epsilon_rel = 0;
-  LBFGSpp::LBFGSBSolver<double> solver(param);
-  double value = 0;
-  try {
-    result.iterations = solver.minimize(energy, c, value, lower, upper);
-  } catch (const std::runtime_error&) {
-    // The line search gave up (flat or kinked near the optimum): keep the best point evaluated.
-    result.iterations = options.iterations;
-  }
+  const auto m = minimise_bounded_ffd(energy, lattice, options.bound_fraction, options.iterations, 1e-8);
+  result.energy_before = m.energy_before;
+  result.iterations = m.iterations;
   result.energy_after = energy.best_energy();
   result.evaluations = energy.evaluations();
-  result.ffd->coefficients.assign(energy.best().data(), energy.best().data() + parameters);
+  result.ffd->coefficients.assign(energy.best().data(), energy.best().data() + energy.best().size());
   return result;
 }
 
