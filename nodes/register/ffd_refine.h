@@ -1,7 +1,7 @@
 // The continuous end of an FFD level: one more elementary FFD on the level's lattice whose coefficients are
 // minimised by L-BFGS-B over the level's own energy (data term plus the smoothness on total displacements),
 // bounded by 0.4 spacing per axis like the labels, so the FFD stays diffeomorphic. On smooth deformations
-// the discrete cycles stop well above their own energy's minimum (this step lowers it by 15-25% on the
+// the discrete cycles stop well above their own energy's minimum (this step lowers it by 8-30% on the
 // regbench phantoms: bench/RESULTS.md, "Registration, fourth run"): each label moves one control point
 // along one axis by one of n steps, where this step moves every control point at once, in any direction.
 #pragma once
