@@ -239,6 +239,26 @@ bool shift_inside(const Window& win, const Shift& s, const Padded& pad) {
   return true;
 }
 
+// The weighted SAD (or SSD) of one window under a two-tap shift, summed in float in one pass with four
+// running sums (no moving samples stored, no serial chain): the common label of the common metrics, and
+// most of a level's time. Each window has at most a few thousand voxels, so float sums lose nothing.
+float two_tap_cost(bool sad, const float* f, const float* w, const std::int64_t* vox, std::size_t n, const float* data,
+                   const Shift& sh) {
+  const float w0 = sh.weight[0], w1 = sh.weight[1];
+  const float* p0 = data + sh.offset[0];
+  const float* p1 = data + sh.offset[1];
+  float s[4] = {0, 0, 0, 0};
+  std::size_t i = 0;
+  auto term = [&](std::size_t k) {
+    const float r = f[k] - (w0 * p0[vox[k]] + w1 * p1[vox[k]]);
+    return w[k] * (sad ? std::abs(r) : r * r);
+  };
+  for (; i + 4 <= n; i += 4)
+    for (int c = 0; c < 4; ++c) s[c] += term(i + c);
+  for (; i < n; ++i) s[0] += term(i);
+  return (s[0] + s[1]) + (s[2] + s[3]);
+}
+
 }  // namespace
 
 std::vector<float> data_cost(const Image& fixed, const Image& warped, const Image* mask, const Grid& lattice,
@@ -289,8 +309,14 @@ std::vector<float> data_cost(const Image& fixed, const Image& warped, const Imag
         base[i] = {double(vi), double(vj), double(vk)};
         at_pad[i] = pad.index(vi, vj, vk);
       }
+      const float inv_sum_w = static_cast<float>(1.0 / sum_w);
       for (int l = 0; l < num_labels; ++l) {
         const Shift& sh = shift[l];
+        if (sh.taps == 2 && !pmi && (metric == Metric::Sad || metric == Metric::Ssd) && shift_inside(win, sh, pad)) {
+          unary[static_cast<std::size_t>(p * num_labels + l)] =
+              two_tap_cost(metric == Metric::Sad, f.data(), win.weights.data(), at_pad.data(), base.size(), w_data, sh) * inv_sum_w;
+          continue;
+        }
         if (shift_inside(win, sh, pad)) {
           const std::size_t n = base.size();
           const std::int64_t* vox = at_pad.data();

@@ -150,10 +150,11 @@ FfdLevelOut ffd_level_run(const FfdLevelIn& in, const FfdLevelParams& p, const C
   const double divisor = metric == Metric::Nmi && !pointwise_mi ? 10 : 5;
   const double working = p.working_spacing_mm > 0 ? p.working_spacing_mm : std::max(fixed_min_spacing, p.spacing_mm / divisor);
   const WorkingImages w = working_images(in, working);
-  // The incoming chain (tens of B-spline elements) sampled exactly every two working voxels and
-  // interpolated between: its finest control spacing is at least twice this level's, so the working field
-  // loses under a hundredth of a voxel; the output transform stays the exact chain.
-  Field u = sampled_field(*total, w.fixed.grid, 2 * working);
+  // The incoming chain (tens of B-spline elements) sampled exactly every three working voxels and
+  // interpolated (cubic) between: its finest control spacing is at least twice this level's, ten working
+  // voxels or more, so the working field loses under a hundredth of a voxel; the output transform stays
+  // the exact chain.
+  Field u = sampled_field(*total, w.fixed.grid, 3 * working);
   Image warped_w = warp_by_field(w.moving, u, 0.0f);
   const double metric_before = masked_metric(w.fixed, warped_w, w.mask.get(), metric);
 
@@ -232,7 +233,7 @@ FfdLevelOut ffd_level_run(const FfdLevelIn& in, const FfdLevelParams& p, const C
 }
 
 NodeType ffd_level_node() {
-  return NodeSpec<FfdLevelIn, FfdLevelOut, FfdLevelParams>("register.ffd_level", 9)
+  return NodeSpec<FfdLevelIn, FfdLevelOut, FfdLevelParams>("register.ffd_level", 10)
       .doc("One cubic B-spline control-grid level: each cycle labels every control point with one of 6n+1 axis "
            "displacements (an MRF solved by TRW-S) and composes the resulting elementary FFD onto the transform; "
            "optionally one more, with continuous coefficients (refine_iterations).")

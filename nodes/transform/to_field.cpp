@@ -9,7 +9,7 @@ ToFieldOut to_field_run(const ToFieldIn& in, const ToFieldParams& p, const Conte
 }
 
 NodeType to_field_node() {
-  return NodeSpec<ToFieldIn, ToFieldOut, ToFieldParams>("transform.to_field", 3)
+  return NodeSpec<ToFieldIn, ToFieldOut, ToFieldParams>("transform.to_field", 4)
       .doc("The displacement u(x) = T(x) - x at every voxel of the reference grid, world mm (T maps a "
            "fixed-space point to its moving-space point, as transformix's deformation field).")
       .input("transform", &ToFieldIn::transform, "transform to sample")

@@ -153,3 +153,20 @@ TEST_CASE("sampled on a coarser grid, the field and the determinant interpolate 
   for (std::size_t i = 0; i < det_exact.determinant->data.size(); i += 7)
     CHECK(det_sampled.determinant->data[i] == Approx(det_exact.determinant->data[i]).margin(0.03));
 }
+
+TEST_CASE("sampled on a coarser grid, a linear field is reproduced at every voxel, borders included") {
+  // Cubic interpolation continued linearly beyond the coarse grid's ends reproduces an affine's field
+  // exactly (float rounding), where a clamped or zero continuation would bend it at the faces.
+  Grid g;
+  g.dims = {23, 17, 2};  // an axis of two voxels: one coarse interval, both ends at once
+  g.spacing = {0.7, 0.9, 1.5};
+  g.origin = {-8, -7, -1};
+  const auto ref = std::make_shared<Image>(g);
+  const auto t = Transform::affine({1.1, 0.05, 0.02, 2, -0.03, 0.95, 0.04, -1, 0.01, 0.02, 1.05, 0.5, 0, 0, 0, 1});
+  ToFieldParams fp;
+  const auto exact = to_field_run({t, ref}, fp, null_context()).field;
+  fp.sample_spacing_mm = 3.0;
+  const auto sampled = to_field_run({t, ref}, fp, null_context()).field;
+  REQUIRE(sampling_grid(g, 3.0).voxel_count() < g.voxel_count() / 4);
+  for (std::size_t i = 0; i < exact->data.size(); ++i) CHECK(sampled->data[i] == Approx(exact->data[i]).margin(2e-5));
+}
