@@ -20,8 +20,11 @@ nodes:
            params: {spacing_mm: 25, lambda: 20, metric: sad}}
   ffd2:   {type: register.ffd_level, in: {fixed: fixed, moving: match.matched, init: ffd1.transform, fixed_mask: fixed_mask},
            params: {spacing_mm: 12.5, lambda: 20, metric: sad}}
+  # One TRW-S iteration (a forward and a backward pass) per cycle at the finest level, not 3: more lower the
+  # energy, not the error (regbench seeds 1, 2 at 128^3 and 256x256x160: mean error within 0.006 voxel;
+  # realreg case A head ASSD 0.540 -> 0.528 mm), and they were a fifth of the level's time.
   ffd3:   {type: register.ffd_level, in: {fixed: fixed, moving: match.matched, init: ffd2.transform, fixed_mask: fixed_mask},
-           params: {spacing_mm: 6.25, lambda: 20, metric: sad}}
+           params: {spacing_mm: 6.25, lambda: 20, metric: sad, solver_iterations: 1}}
   # The 16-element chain is sampled exactly every 3 mm and interpolated (cubic) between: on the regbench
   # 256x256x160 phantom at most 0.035 mm from the exact field, at an eighth of its cost.
   field:  {type: transform.to_field, in: {transform: ffd3.transform, reference: fixed}, params: {sample_spacing_mm: 3}}

@@ -223,11 +223,15 @@ AffineOut affine_run(const AffineIn& in, const AffineParams& p, const Context& c
 
   AffineModel model;
   model.kind = affine_kind_from_name(p.transform);
-  const Moments fm = moments_of(fixed);
+  // Each image's moments are one serial sum (their bits must not depend on the threads: the NMI affine is
+  // sensitive to the last bits of its start), so the two images take one thread each.
+  Moments fm, mm;
+  parallel_for(0, p.init != "none" ? 2 : 1, 1, [&](std::int64_t lo, std::int64_t hi) {
+    for (std::int64_t k = lo; k < hi; ++k) (k == 0 ? fm : mm) = moments_of(k == 0 ? fixed : moving);
+  });
   model.centre = fm.centre;
   std::vector<double> params(static_cast<std::size_t>(model.parameter_count()), 0.0);
   if (p.init != "none") {
-    const Moments mm = moments_of(moving);
     const std::array<double, 3> t{mm.centre[0] - fm.centre[0], mm.centre[1] - fm.centre[1], mm.centre[2] - fm.centre[2]};
     std::array<double, 9> r{1, 0, 0, 0, 1, 0, 0, 0, 1};
     if (p.init == "principal_axes") {

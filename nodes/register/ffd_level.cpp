@@ -120,6 +120,7 @@ double masked_metric(const Image& fixed, const Image& warped, const Image* mask,
       if (mask->data[v] > 0.5f) f_masked.push_back(fixed.data[v]), m_masked.push_back(warped.data[v]);
   const std::vector<float>& f = mask ? f_masked : fixed.data;  // no copy of a whole working image per cycle
   const std::vector<float>& m = mask ? m_masked : warped.data;
+  if (metric != Metric::Nmi) return metric_cost(metric, f, m, nullptr, {});  // the range is the histogram's
   const auto [flo, fhi] = std::minmax_element(f.begin(), f.end());
   const auto [mlo, mhi] = std::minmax_element(m.begin(), m.end());
   return metric_cost(metric, f, m, nullptr, {64, *flo, *fhi + 1e-6, *mlo, *mhi + 1e-6});
