@@ -19,7 +19,11 @@ void check(std::size_t code, const char* what) {
 
 PackedInfo write_packed(const Value& value, std::ostream& out) {
   std::unique_ptr<ZSTD_CCtx, decltype(&ZSTD_freeCCtx)> cctx(ZSTD_createCCtx(), &ZSTD_freeCCtx);
-  check(ZSTD_CCtx_setParameter(cctx.get(), ZSTD_c_compressionLevel, 1), "zstd level");
+  // zstd's fast mode (negative levels): a registration's volumes are mostly noisy floats, which no level
+  // shrinks much, and its stores sit between its nodes. Level 1 -> -5: realreg case A's register_mono
+  // cache 719 -> 841 MB and its stores 1.05 -> 0.52 s of 10 s; bench_framework's 64 MiB noise volume
+  // store 0.066 -> 0.037 s, load 0.195 -> 0.165 s (bench/RESULTS.md).
+  check(ZSTD_CCtx_setParameter(cctx.get(), ZSTD_c_compressionLevel, -5), "zstd level");
   check(ZSTD_CCtx_setParameter(cctx.get(), ZSTD_c_checksumFlag, 1), "zstd checksum");
   // Volumes of hundreds of MB take a second per core to compress: zstd's workers (one per thread of the
   // run's budget) share it. A libzstd built without threads refuses the setting; then it runs on one.
