@@ -20,8 +20,8 @@ nodes:
   # 0.310 -> 0.318 mm; case A head Dice 0.9848 -> 0.9859).
   ffd3:   {type: register.ffd_level, in: {fixed: fixed, moving: moving, init: ffd2.transform, fixed_mask: fixed_mask},
            params: {spacing_mm: 10, lambda: 5, metric: nmi, solver_iterations: 1}}
-  # The 16-element chain is sampled exactly every 3 mm and interpolated (cubic) between: on the regbench
-  # 256x256x160 phantom at most 0.035 mm from the exact field, at an eighth of its cost.
+  # The 16-element chain is sampled exactly every 3 mm and interpolated (cubic) between, as in
+  # register_mono (whose 6.25 mm chain it leaves within 0.035 mm of the exact field; this one is smoother).
   field:  {type: transform.to_field, in: {transform: ffd3.transform, reference: fixed}, params: {sample_spacing_mm: 3}}
   dense:  {type: transform.from_field, in: {field: field.field}}   # exact at the fixed grid's voxels, one lookup each
   warp:   {type: image.warp, in: {image: moving, transform: dense.transform, reference: fixed}}
