@@ -209,31 +209,62 @@ float ImageSampler::cubic(const std::array<double, 3>& ijk) const {
   return static_cast<float>(v);
 }
 
+namespace {
+
+// moving(x + u(x)) at every voxel x of `target`, u interleaved on that grid (nullptr: zero, a resampling).
+Image warp_offsets(const Image& moving, const Grid& target, const float* u, Interpolation mode, float outside) {
+  Image out(target);
+  const ImageSampler sampler(moving, mode);
+  const RowIndexMap rows(target, sampler.index_map());
+  const auto& md = moving.grid.dims;
+  const std::int64_t nx = target.dims[0], ny = target.dims[1], sy = md[0], sz = md[0] * md[1];
+  const float zero[3] = {0, 0, 0};
+  parallel_for(0, target.dims[1] * target.dims[2], 4, [&](std::int64_t lo, std::int64_t hi) {
+    for (std::int64_t row = lo; row < hi; ++row) {
+      const auto row_base = rows.base(row % ny, row / ny);
+      for (std::int64_t i = 0; i < nx; ++i) {
+        const std::size_t v = static_cast<std::size_t>(i + nx * row);
+        const auto t = rows.at(row_base, i, u ? &u[3 * v] : zero);
+        std::int64_t b[3];
+        double f[3];
+        if (mode != Interpolation::Linear || !interior_cell(t, md, b, f)) {  // the sampler's own rules
+          out.data[v] = sampler.at_index(t, outside);
+          continue;
+        }
+        // ImageSampler::linear's sums, inline: most of a warp's voxels take this path.
+        const float* p = &moving.data[static_cast<std::size_t>(b[0] + sy * b[1] + sz * b[2])];
+        const double c00 = p[0] + f[0] * (p[1] - p[0]), c10 = p[sy] + f[0] * (p[sy + 1] - p[sy]);
+        const double c01 = p[sz] + f[0] * (p[sz + 1] - p[sz]), c11 = p[sz + sy] + f[0] * (p[sz + sy + 1] - p[sz + sy]);
+        const double c0 = c00 + f[1] * (c10 - c00), c1 = c01 + f[1] * (c11 - c01);
+        out.data[v] = static_cast<float>(c0 + f[2] * (c1 - c0));
+      }
+    }
+  });
+  return out;
+}
+
+}  // namespace
+
+Image warp_by_field(const Image& moving, const Field& u, Interpolation mode, float outside) {
+  return warp_offsets(moving, u.grid, u.data.data(), mode, outside);
+}
+
 Image warp_image(const Image& moving, const Grid& target, const Transform& t, Interpolation mode, float outside) {
+  // The identity (a resampling) and a dense field on the target grid itself (transform.from_field's): the
+  // field's value at each voxel is read directly rather than interpolated at a point on that voxel anyway.
+  if (t.elements.empty()) return warp_offsets(moving, target, nullptr, mode, outside);
+  if (t.elements.size() == 1 && t.elements[0].kind == TransformElement::Kind::Displacement &&
+      t.elements[0].field->grid.same_geometry(target))
+    return warp_offsets(moving, target, t.elements[0].field->data.data(), mode, outside);
   Image out(target);
   const ImageSampler sampler(moving, mode);
   const TransformSampler chain(t);
-  // A dense field on the target grid itself (transform.from_field's): its value at each voxel is read
-  // directly rather than interpolated at a point that lies on that voxel anyway.
-  const Field* own = t.elements.size() == 1 && t.elements[0].kind == TransformElement::Kind::Displacement &&
-                             t.elements[0].field->grid.same_geometry(target)
-                         ? t.elements[0].field.get()
-                         : nullptr;
   const std::int64_t nx = target.dims[0], ny = target.dims[1];
   parallel_for(0, target.dims[1] * target.dims[2], 4, [&](std::int64_t lo, std::int64_t hi) {
     for (std::int64_t row = lo; row < hi; ++row) {
       const double j = static_cast<double>(row % ny), k = static_cast<double>(row / ny);
       float* dst = &out.data[static_cast<std::size_t>(nx * row)];
-      for (std::int64_t i = 0; i < nx; ++i) {
-        auto x = target.to_world({static_cast<double>(i), j, k});
-        if (own) {
-          const float* u = &own->data[3 * static_cast<std::size_t>(i + nx * row)];
-          for (int a = 0; a < 3; ++a) x[a] += u[a];
-        } else {
-          x = chain.apply(x);
-        }
-        dst[i] = sampler.at_world(x, outside);
-      }
+      for (std::int64_t i = 0; i < nx; ++i) dst[i] = sampler.at_world(chain.apply(target.to_world({static_cast<double>(i), j, k})), outside);
     }
   });
   return out;

@@ -43,6 +43,9 @@ class ImageSampler {
 /// The moving image sampled at T(x) for every voxel centre x of `target` (parallel over rows).
 Image warp_image(const Image& moving, const Grid& target, const Transform& t, Interpolation mode, float outside);
 
+/// moving(x + u(x)) at every voxel x of u's grid: warp_image for a dense field on the target grid itself.
+Image warp_by_field(const Image& moving, const Field& u, Interpolation mode, float outside);
+
 /// In-place cubic B-spline prefilter of a volume along every axis longer than one voxel (mirror boundaries).
 void bspline_prefilter(std::vector<float>& data, const std::array<std::int64_t, 3>& dims);
 

@@ -242,7 +242,7 @@ AffineOut affine_run(const AffineIn& in, const AffineParams& p, const Context& c
   }
 
   const Metric metric = metric_from_name(p.metric);
-  const auto fixed_levels = gaussian_pyramid(fixed, p.levels), moving_levels = gaussian_pyramid(moving, p.levels);
+  const auto fixed_levels = gaussian_pyramid(in.fixed, p.levels), moving_levels = gaussian_pyramid(in.moving, p.levels);
   double extent = 0;
   for (int a = 0; a < 3; ++a) extent = std::max(extent, fixed.grid.spacing[a] * static_cast<double>(fixed.grid.dims[a]));
   const auto unit = model.unit_steps(std::max(1.0, extent / 2));
@@ -250,8 +250,8 @@ AffineOut affine_run(const AffineIn& in, const AffineParams& p, const Context& c
   int total_iterations = 0;
   double initial_cost = 0, final_cost = 0, valid = 1;
   for (int l = 0; l < p.levels; ++l) {
-    const Image& fl = fixed_levels[l];
-    LevelProblem problem(fl, moving_levels[l], draw_samples(fl, in.fixed_mask.get(), p.samples, 17u + l), metric, model,
+    const Image& fl = *fixed_levels[l];
+    LevelProblem problem(fl, *moving_levels[l], draw_samples(fl, in.fixed_mask.get(), p.samples, 17u + l), metric, model,
                          p.histogram_bins);
     const double level_start = problem.evaluate(params, nullptr, valid);
     require_overlap(valid);

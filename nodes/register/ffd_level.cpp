@@ -156,7 +156,7 @@ FfdLevelOut ffd_level_run(const FfdLevelIn& in, const FfdLevelParams& p, const C
   // voxels or more, so the working field loses under a hundredth of a voxel; the output transform stays
   // the exact chain.
   Field u = sampled_field(*total, w.fixed.grid, 3 * working);
-  Image warped_w = warp_by_field(w.moving, u, 0.0f);
+  Image warped_w = warp_by_field(w.moving, u, Interpolation::Linear, 0.0f);
   const double metric_before = masked_metric(w.fixed, warped_w, w.mask.get(), metric);
 
   MrfGraph graph = grid_graph(static_cast<int>(lattice.dims[0]), static_cast<int>(lattice.dims[1]), static_cast<int>(lattice.dims[2]));
@@ -202,7 +202,7 @@ FfdLevelOut ffd_level_run(const FfdLevelIn& in, const FfdLevelParams& p, const C
       for (int a = 0; a < 3; ++a) e->coefficients[3 * q + a] = labels[sol.labels[q]][a];
     total = total->prepend(TransformElement::ffd(e));
     compose_elementary(u, *e, *total);
-    warped_w = warp_by_field(w.moving, u, 0.0f);
+    warped_w = warp_by_field(w.moving, u, Interpolation::Linear, 0.0f);
     const std::string k = "cycle" + std::to_string(c) + "_";
     stats->set(k + "energy", sol.energy).set(k + "lower_bound", sol.lower_bound)
         .set(k + "metric", masked_metric(w.fixed, warped_w, w.mask.get(), metric));
@@ -218,7 +218,7 @@ FfdLevelOut ffd_level_run(const FfdLevelIn& in, const FfdLevelParams& p, const C
     const auto r = refine_elementary(w.fixed, warped_w, w.mask.get(), lattice, graph, edge_weight, nonrigid_offsets(*total, lattice), o);
     total = total->prepend(TransformElement::ffd(r.ffd));
     compose_elementary(u, *r.ffd, *total);
-    warped_w = warp_by_field(w.moving, u, 0.0f);
+    warped_w = warp_by_field(w.moving, u, Interpolation::Linear, 0.0f);
     stats->set("refine_energy_before", r.energy_before).set("refine_energy_after", r.energy_after)
         .set("refine_iterations", r.iterations).set("refine_evaluations", r.evaluations).set("refine_metric", masked_metric(w.fixed, warped_w, w.mask.get(), metric));
   }

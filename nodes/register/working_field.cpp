@@ -14,21 +14,36 @@ void compose_elementary(Field& u, const BSplineField& e, const Transform& exact)
   const Field old = u;
   const std::vector<float> e_on_grid = e.on_grid(g);
   const IndexMap g_map(g);
+  const RowIndexMap rows(g, g_map);
   const TransformSampler exact_sampler(exact);
-  const std::int64_t nx = g.dims[0], ny = g.dims[1];
-  parallel_for(0, g.dims[1] * g.dims[2], 2, [&](std::int64_t lo, std::int64_t hi) {
+  const auto& dims = g.dims;
+  const std::int64_t nx = dims[0], ny = dims[1];
+  const std::size_t sy = 3 * static_cast<std::size_t>(nx), sz = sy * static_cast<std::size_t>(ny);
+  parallel_for(0, dims[1] * dims[2], 2, [&](std::int64_t lo, std::int64_t hi) {
     for (std::int64_t row = lo; row < hi; ++row) {
-      const double j = static_cast<double>(row % ny), k = static_cast<double>(row / ny);
+      const auto row_base = rows.base(row % ny, row / ny);
       for (std::int64_t i = 0; i < nx; ++i) {
-        const auto x = g.to_world({static_cast<double>(i), j, k});
         const float* d = &e_on_grid[3 * static_cast<std::size_t>(i + nx * row)];
-        const std::array<double, 3> y{x[0] + d[0], x[1] + d[1], x[2] + d[2]};
-        const auto t = g_map(y);
-        bool inside = true;
-        for (int a = 0; a < 3; ++a) inside = inside && t[a] >= 0 && t[a] <= static_cast<double>(g.dims[a] - 1);
         float* out = &u.data[3 * static_cast<std::size_t>(i + nx * row)];
-        if (inside) {
-          const auto uo = sample_displacement(old, g_map, y);
+        const auto t = rows.at(row_base, i, d);
+        std::int64_t b[3];
+        double f[3];
+        if (interior_cell(t, dims, b, f)) {  // u_old(x + d), trilinear
+          const float* p = &old.data[3 * static_cast<std::size_t>(b[0] + nx * (b[1] + ny * b[2]))];
+          for (int a = 0; a < 3; ++a) {
+            const float* q = p + a;
+            const double c00 = q[0] + f[0] * (q[3] - q[0]), c10 = q[sy] + f[0] * (q[sy + 3] - q[sy]);
+            const double c01 = q[sz] + f[0] * (q[sz + 3] - q[sz]), c11 = q[sz + sy] + f[0] * (q[sz + sy + 3] - q[sz + sy]);
+            const double c0 = c00 + f[1] * (c10 - c00), c1 = c01 + f[1] * (c11 - c01);
+            out[a] = static_cast<float>(d[a] + (c0 + f[2] * (c1 - c0)));
+          }
+          continue;
+        }
+        const auto x = g.to_world({static_cast<double>(i), static_cast<double>(row % ny), static_cast<double>(row / ny)});
+        bool inside = true;
+        for (int a = 0; a < 3; ++a) inside = inside && t[a] >= 0 && t[a] <= static_cast<double>(dims[a] - 1);
+        if (inside) {  // the grid's last face, or a flat axis
+          const auto uo = sample_displacement(old, g_map, {x[0] + d[0], x[1] + d[1], x[2] + d[2]});
           for (int a = 0; a < 3; ++a) out[a] = static_cast<float>(d[a] + uo[a]);
         } else {
           const auto z = exact_sampler.apply(x);
@@ -37,25 +52,6 @@ void compose_elementary(Field& u, const BSplineField& e, const Transform& exact)
       }
     }
   });
-}
-
-Image warp_by_field(const Image& moving, const Field& u, float outside) {
-  const Grid& g = u.grid;
-  Image out(g);
-  const ImageSampler sampler(moving, Interpolation::Linear);
-  const std::int64_t nx = g.dims[0], ny = g.dims[1];
-  parallel_for(0, g.dims[1] * g.dims[2], 4, [&](std::int64_t lo, std::int64_t hi) {
-    for (std::int64_t row = lo; row < hi; ++row) {
-      const double j = static_cast<double>(row % ny), k = static_cast<double>(row / ny);
-      for (std::int64_t i = 0; i < nx; ++i) {
-        const std::size_t v = static_cast<std::size_t>(i + nx * row);
-        auto x = g.to_world({static_cast<double>(i), j, k});
-        for (int a = 0; a < 3; ++a) x[a] += u.data[3 * v + a];
-        out.data[v] = sampler.at_world(x, outside);
-      }
-    }
-  });
-  return out;
 }
 
 FieldFolds field_folds(const Field& u) {

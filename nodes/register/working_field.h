@@ -12,9 +12,6 @@ namespace mf::nodes::registration {
 /// u'(x) = e(x) + u(x + e(x)), u trilinear; where x + e(x) leaves the grid, `exact` (= T o E) is sampled.
 void compose_elementary(Field& u, const BSplineField& e, const Transform& exact);
 
-/// moving(x + u(x)) at every voxel of u's grid (linear; `outside` beyond the moving image).
-Image warp_by_field(const Image& moving, const Field& u, float outside);
-
 /// The smallest det(I + du/dx) over the grid (field_determinants: central differences), and how many
 /// voxels have det <= 0.
 struct FieldFolds {

@@ -41,6 +41,40 @@ struct IndexMap {
   }
 };
 
+/// The continuous index in `target` of x + v, for x the voxel (i, j, k) of `grid`: t = base(j, k) + i step
+/// + A v, A the target's world-to-index matrix. One map per row, then 9 multiply-adds per voxel (the warps
+/// and compositions of whole grids, instead of a world position and a full map at every voxel).
+struct RowIndexMap {
+  RowIndexMap(const Grid& grid, const IndexMap& target) : grid(grid), target(target) {
+    const auto o = target(grid.to_world({0, 0, 0})), x1 = target(grid.to_world({1, 0, 0}));
+    for (int a = 0; a < 3; ++a) step[a] = x1[a] - o[a];
+  }
+  std::array<double, 3> base(std::int64_t j, std::int64_t k) const {
+    return target(grid.to_world({0.0, static_cast<double>(j), static_cast<double>(k)}));
+  }
+  std::array<double, 3> at(const std::array<double, 3>& row_base, std::int64_t i, const float* v) const {
+    const auto& m = target.inverse;
+    const double di = static_cast<double>(i);
+    return {row_base[0] + di * step[0] + m[0] * v[0] + m[1] * v[1] + m[2] * v[2],
+            row_base[1] + di * step[1] + m[3] * v[0] + m[4] * v[1] + m[5] * v[2],
+            row_base[2] + di * step[2] + m[6] * v[0] + m[7] * v[1] + m[8] * v[2]};
+  }
+  const Grid& grid;
+  const IndexMap& target;
+  std::array<double, 3> step{};
+};
+
+/// Index t strictly inside a cell of a grid of dims `d` whose axes are all longer than one voxel: the
+/// cell's lower corner `b` and the fractions `f`. False at the last face, outside and on flat axes.
+inline bool interior_cell(const std::array<double, 3>& t, const std::array<std::int64_t, 3>& d, std::int64_t b[3], double f[3]) {
+  for (int a = 0; a < 3; ++a) {
+    if (d[a] < 2 || !(t[a] >= 0 && t[a] < static_cast<double>(d[a] - 1))) return false;
+    b[a] = static_cast<std::int64_t>(t[a]);
+    f[a] = t[a] - static_cast<double>(b[a]);
+  }
+  return true;
+}
+
 /// The displacement u(x) = sum_ijk B(t0 - i) B(t1 - j) B(t2 - k) c_ijk of a cubic B-spline on a control
 /// lattice, t = the continuous lattice index of x. `lattice` gives the world position of every control
 /// point (it usually extends one spacing beyond the image on each side, so the whole image is in full

@@ -92,10 +92,14 @@ TEST_CASE("image.warp through a one-voxel translation shifts the image by one vo
   }
 }
 
-TEST_CASE("warping through a dense field on the target grid reads it at each voxel, as the general chain samples it") {
-  const Image moving = random_image({12, 10, 8}, 3);
+TEST_CASE("warping through a dense field on the target grid, or resampling, takes the direct path the general chain would") {
+  Image moving = random_image({12, 10, 8}, 3);
   Image target = random_image({9, 7, 6}, 4);
   target.grid.origin = {-1, 5, 11};
+  // Oblique grids, each its own rotation: the direct path's per-row index map must hold for any direction.
+  const double c = std::cos(0.3), s = std::sin(0.3), c2 = std::cos(-0.2), s2 = std::sin(-0.2);
+  moving.grid.direction = {c, -s, 0, s, c, 0, 0, 0, 1};
+  target.grid.direction = {1, 0, 0, 0, c2, -s2, 0, s2, c2};
   auto field = std::make_shared<Field>(target.grid);
   std::mt19937 rng(5);
   std::uniform_real_distribution<float> u(-2, 2);
@@ -107,6 +111,14 @@ TEST_CASE("warping through a dense field on the target grid reads it at each vox
     const Image fast = warp_image(moving, target.grid, *dense, mode, -1.0f);
     const Image general = warp_image(moving, target.grid, *chained, mode, -1.0f);
     for (std::size_t v = 0; v < fast.data.size(); ++v) CHECK(fast.data[v] == Approx(general.data[v]).margin(1e-3));
+    const Image resampled = warp_image(moving, target.grid, Transform(), mode, -1.0f);
+    const Image through_identity = warp_image(moving, target.grid, *Transform::affine({1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1}), mode, -1.0f);
+    int inside = 0;
+    for (std::size_t v = 0; v < resampled.data.size(); ++v) {
+      CHECK(resampled.data[v] == Approx(through_identity.data[v]).margin(1e-3));
+      inside += resampled.data[v] != -1.0f;
+    }
+    CHECK(inside > 50);  // the grids overlap: both paths sample the moving image, not only its outside
   }
 }
 
