@@ -25,35 +25,43 @@ inline std::int64_t mirror(std::int64_t i, std::int64_t n) {
   return i < n ? i : period - i;
 }
 
-// The causal and anticausal recursions of the cubic B-spline prefilter on one line (Unser, Aldroubi &
-// Eden 1993; mirror-boundary initial values as in Thevenaz, Blu & Unser 2000).
-void prefilter_line(double* c, std::int64_t n) {
+// The causal and anticausal recursions of the cubic B-spline prefilter (Unser, Aldroubi & Eden 1993;
+// mirror-boundary initial values as in Thevenaz, Blu & Unser 2000) on W lines of n samples at once,
+// interleaved (sample i of line l at c[i * W + l]): the lines of the strided axes are filtered W
+// neighbours together, so each step reads whole cache lines and the lane loop vectorises. Every line
+// sees the same operations in the same order as alone.
+template <int W>
+void prefilter_lines(double* c, std::int64_t n) {
   if (n < 2) return;
   const double z = std::sqrt(3.0) - 2.0;
   const double gain = (1 - z) * (1 - 1 / z);
-  for (std::int64_t i = 0; i < n; ++i) c[i] *= gain;
+  for (std::int64_t i = 0; i < n * W; ++i) c[i] *= gain;
   // Initial causal value: the mirror-extended sum, truncated where z^k is below float precision.
   const auto horizon = static_cast<std::int64_t>(std::ceil(std::log(1e-9) / std::log(std::abs(z))));
-  double sum = c[0];
+  double sum[W];
+  for (int l = 0; l < W; ++l) sum[l] = c[l];
   if (horizon < n) {
     double zn = z;
-    for (std::int64_t k = 1; k < horizon; ++k, zn *= z) sum += zn * c[k];
+    for (std::int64_t k = 1; k < horizon; ++k, zn *= z)
+      for (int l = 0; l < W; ++l) sum[l] += zn * c[k * W + l];
   } else {
     double zn = z, z2n = std::pow(z, static_cast<double>(n - 1));
     const double iz = 1 / z;
-    sum = c[0] + z2n * c[n - 1];
+    for (int l = 0; l < W; ++l) sum[l] = c[l] + z2n * c[(n - 1) * W + l];
     z2n *= z2n * iz;
     for (std::int64_t k = 1; k < n - 1; ++k) {
-      sum += (zn + z2n) * c[k];
+      for (int l = 0; l < W; ++l) sum[l] += (zn + z2n) * c[k * W + l];
       zn *= z;
       z2n *= iz;
     }
-    sum /= 1 - zn * zn;
+    for (int l = 0; l < W; ++l) sum[l] /= 1 - zn * zn;
   }
-  c[0] = sum;
-  for (std::int64_t i = 1; i < n; ++i) c[i] += z * c[i - 1];
-  c[n - 1] = (z / (z * z - 1)) * (z * c[n - 2] + c[n - 1]);
-  for (std::int64_t i = n - 2; i >= 0; --i) c[i] = z * (c[i + 1] - c[i]);
+  for (int l = 0; l < W; ++l) c[l] = sum[l];
+  for (std::int64_t i = 1; i < n; ++i)
+    for (int l = 0; l < W; ++l) c[i * W + l] += z * c[(i - 1) * W + l];
+  for (int l = 0; l < W; ++l) c[(n - 1) * W + l] = (z / (z * z - 1)) * (z * c[(n - 2) * W + l] + c[(n - 1) * W + l]);
+  for (std::int64_t i = n - 2; i >= 0; --i)
+    for (int l = 0; l < W; ++l) c[i * W + l] = z * (c[(i + 1) * W + l] - c[i * W + l]);
 }
 
 }  // namespace
@@ -65,13 +73,37 @@ void bspline_prefilter(std::vector<float>& data, const std::array<std::int64_t, 
     if (n < 2) continue;
     const int a1 = axis == 0 ? 1 : 0, a2 = axis == 2 ? 1 : 2;  // the two other axes
     const std::int64_t lines = dims[a1] * dims[a2];
-    parallel_for(0, lines, 64, [&](std::int64_t lo, std::int64_t hi) {
-      std::vector<double> line(static_cast<std::size_t>(n));
-      for (std::int64_t l = lo; l < hi; ++l) {
-        const std::int64_t start = (l % dims[a1]) * strides[a1] + (l / dims[a1]) * strides[a2];
-        for (std::int64_t i = 0; i < n; ++i) line[i] = data[start + i * strides[axis]];
-        prefilter_line(line.data(), n);
-        for (std::int64_t i = 0; i < n; ++i) data[start + i * strides[axis]] = static_cast<float>(line[i]);
+    if (axis == 0) {  // contiguous lines, one at a time
+      parallel_for(0, lines, 64, [&](std::int64_t lo, std::int64_t hi) {
+        std::vector<double> line(static_cast<std::size_t>(n));
+        for (std::int64_t l = lo; l < hi; ++l) {
+          float* p = &data[static_cast<std::size_t>(l * n)];
+          for (std::int64_t i = 0; i < n; ++i) line[i] = p[i];
+          prefilter_lines<1>(line.data(), n);
+          for (std::int64_t i = 0; i < n; ++i) p[i] = static_cast<float>(line[i]);
+        }
+      });
+      continue;
+    }
+    // Strided axes: blocks of kLanes neighbouring x positions (the last block of a row may be narrower,
+    // then its missing lanes are filtered as copies of the last one and not written back).
+    constexpr int kLanes = 16;
+    const std::int64_t blocks_per_row = (dims[0] + kLanes - 1) / kLanes, rows = lines / dims[0];
+    parallel_for(0, blocks_per_row * rows, 4, [&](std::int64_t lo, std::int64_t hi) {
+      std::vector<double> buf(static_cast<std::size_t>(n * kLanes));
+      for (std::int64_t b = lo; b < hi; ++b) {
+        const std::int64_t x0 = (b % blocks_per_row) * kLanes, other = b / blocks_per_row;
+        const int width = static_cast<int>(std::min<std::int64_t>(kLanes, dims[0] - x0));
+        const std::int64_t start = x0 + other * strides[a2];
+        for (std::int64_t i = 0; i < n; ++i) {
+          const float* p = &data[static_cast<std::size_t>(start + i * strides[axis])];
+          for (int l = 0; l < kLanes; ++l) buf[i * kLanes + l] = p[std::min(l, width - 1)];
+        }
+        prefilter_lines<kLanes>(buf.data(), n);
+        for (std::int64_t i = 0; i < n; ++i) {
+          float* p = &data[static_cast<std::size_t>(start + i * strides[axis])];
+          for (int l = 0; l < width; ++l) p[l] = static_cast<float>(buf[i * kLanes + l]);
+        }
       }
     });
   }
