@@ -1,5 +1,6 @@
 #include "nodes/register/ffd_level.h"
 
+#include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
 #include <sstream>
@@ -96,21 +97,40 @@ void check_incoming(const Transform& t, const Grid& lattice) {
   }
 }
 
-// u_p: each control point's displacement by the non-rigid part of the chain (every element before the
-// trailing affines), which the smoothness term regularises.
-std::vector<std::array<float, 3>> nonrigid_offsets(const Transform& t, const Grid& lattice) {
+// u_p: each control point's displacement by the non-rigid part N of the chain T = A o N (A: the trailing
+// affines), which the smoothness term regularises. Read from the level's working field u of T, as
+// u_N(x) = A^-1 (x + u(x)) - x, rather than through the whole chain at every control point and cycle
+// (on a 3 mm lattice over a 0.8 mm head that was a fifth of the level's time); control points beyond the
+// working grid take the exact chain.
+std::vector<std::array<float, 3>> nonrigid_offsets(const Transform& t, const Field& u, const Grid& lattice) {
   Transform nonrigid = t;
-  while (!nonrigid.elements.empty() && nonrigid.elements.back().kind == TransformElement::Kind::Affine) nonrigid.elements.pop_back();
-  const TransformSampler s(nonrigid);
-  std::vector<std::array<float, 3>> u(static_cast<std::size_t>(lattice.voxel_count()));
+  Eigen::Matrix4d a = Eigen::Matrix4d::Identity();  // the trailing affines, the last one leftmost
+  while (!nonrigid.elements.empty() && nonrigid.elements.back().kind == TransformElement::Kind::Affine) {
+    a = a * Eigen::Map<const Eigen::Matrix<double, 4, 4, Eigen::RowMajor>>(nonrigid.elements.back().matrix.data());
+    nonrigid.elements.pop_back();
+  }
+  const Eigen::Matrix4d a_inv = a.inverse();
+  const TransformSampler exact(nonrigid);
+  const IndexMap u_map(u.grid);
+  std::vector<std::array<float, 3>> offsets(static_cast<std::size_t>(lattice.voxel_count()));
   parallel_for(0, lattice.voxel_count(), 256, [&](std::int64_t lo, std::int64_t hi) {
     for (std::int64_t v = lo; v < hi; ++v) {
       const auto x = lattice.to_world(voxel_index(lattice, v));
-      const auto y = s.apply(x);
-      u[v] = {static_cast<float>(y[0] - x[0]), static_cast<float>(y[1] - x[1]), static_cast<float>(y[2] - x[2])};
+      const auto t_u = u_map(x);
+      bool inside = true;
+      for (int k = 0; k < 3; ++k) inside = inside && t_u[k] >= 0 && t_u[k] <= static_cast<double>(u.grid.dims[k] - 1);
+      std::array<double, 3> n;
+      if (inside) {
+        const auto d = sample_displacement(u, u_map, x);
+        const Eigen::Vector4d y = a_inv * Eigen::Vector4d(x[0] + d[0], x[1] + d[1], x[2] + d[2], 1);
+        n = {y[0], y[1], y[2]};
+      } else {
+        n = exact.apply(x);
+      }
+      offsets[v] = {static_cast<float>(n[0] - x[0]), static_cast<float>(n[1] - x[1]), static_cast<float>(n[2] - x[2])};
     }
   });
-  return u;
+  return offsets;
 }
 
 double masked_metric(const Image& fixed, const Image& warped, const Image* mask, Metric metric) {
@@ -186,7 +206,7 @@ FfdLevelOut ffd_level_run(const FfdLevelIn& in, const FfdLevelParams& p, const C
     mrf.unary = data_cost(w.fixed, warped_w, w.mask.get(), lattice, labels, metric, p.support, pmi.get());
     DisplacementPairwise pair;
     pair.labels = labels;
-    pair.node_offset = nonrigid_offsets(*total, lattice);
+    pair.node_offset = nonrigid_offsets(*total, u, lattice);
     pair.edge_weight = edge_weight;
     mrf.pairwise = std::move(pair);
     MrfSolution sol;
@@ -201,7 +221,7 @@ FfdLevelOut ffd_level_run(const FfdLevelIn& in, const FfdLevelParams& p, const C
     for (std::int64_t q = 0; q < lattice.voxel_count(); ++q)
       for (int a = 0; a < 3; ++a) e->coefficients[3 * q + a] = labels[sol.labels[q]][a];
     total = total->prepend(TransformElement::ffd(e));
-    compose_elementary(u, *e, *total);
+    compose_elementary(u, *e);
     warped_w = warp_by_field(w.moving, u, Interpolation::Linear, 0.0f);
     const std::string k = "cycle" + std::to_string(c) + "_";
     stats->set(k + "energy", sol.energy).set(k + "lower_bound", sol.lower_bound)
@@ -215,9 +235,9 @@ FfdLevelOut ffd_level_run(const FfdLevelIn& in, const FfdLevelParams& p, const C
     o.iterations = p.refine_iterations;
     o.samples = p.refine_samples;
     o.metric = metric;
-    const auto r = refine_elementary(w.fixed, warped_w, w.mask.get(), lattice, graph, edge_weight, nonrigid_offsets(*total, lattice), o);
+    const auto r = refine_elementary(w.fixed, warped_w, w.mask.get(), lattice, graph, edge_weight, nonrigid_offsets(*total, u, lattice), o);
     total = total->prepend(TransformElement::ffd(r.ffd));
-    compose_elementary(u, *r.ffd, *total);
+    compose_elementary(u, *r.ffd);
     warped_w = warp_by_field(w.moving, u, Interpolation::Linear, 0.0f);
     stats->set("refine_energy_before", r.energy_before).set("refine_energy_after", r.energy_after)
         .set("refine_iterations", r.iterations).set("refine_evaluations", r.evaluations).set("refine_metric", masked_metric(w.fixed, warped_w, w.mask.get(), metric));
@@ -234,7 +254,7 @@ FfdLevelOut ffd_level_run(const FfdLevelIn& in, const FfdLevelParams& p, const C
 }
 
 NodeType ffd_level_node() {
-  return NodeSpec<FfdLevelIn, FfdLevelOut, FfdLevelParams>("register.ffd_level", 10)
+  return NodeSpec<FfdLevelIn, FfdLevelOut, FfdLevelParams>("register.ffd_level", 11)
       .doc("One cubic B-spline control-grid level: each cycle labels every control point with one of 6n+1 axis "
            "displacements (an MRF solved by TRW-S) and composes the resulting elementary FFD onto the transform; "
            "optionally one more, with continuous coefficients (refine_iterations).")

@@ -9,13 +9,12 @@
 
 namespace mf::nodes::registration {
 
-void compose_elementary(Field& u, const BSplineField& e, const Transform& exact) {
+void compose_elementary(Field& u, const BSplineField& e) {
   const Grid& g = u.grid;
   const Field old = u;
   const std::vector<float> e_on_grid = e.on_grid(g);
   const IndexMap g_map(g);
   const RowIndexMap rows(g, g_map);
-  const TransformSampler exact_sampler(exact);
   const auto& dims = g.dims;
   const std::int64_t nx = dims[0], ny = dims[1];
   const std::size_t sy = 3 * static_cast<std::size_t>(nx), sz = sy * static_cast<std::size_t>(ny);
@@ -25,7 +24,8 @@ void compose_elementary(Field& u, const BSplineField& e, const Transform& exact)
       for (std::int64_t i = 0; i < nx; ++i) {
         const float* d = &e_on_grid[3 * static_cast<std::size_t>(i + nx * row)];
         float* out = &u.data[3 * static_cast<std::size_t>(i + nx * row)];
-        const auto t = rows.at(row_base, i, d);
+        auto t = rows.at(row_base, i, d);
+        for (int a = 0; a < 3; ++a) t[a] = std::clamp(t[a], 0.0, static_cast<double>(dims[a] - 1));
         std::int64_t b[3];
         double f[3];
         if (interior_cell(t, dims, b, f)) {  // u_old(x + d), trilinear
@@ -39,16 +39,9 @@ void compose_elementary(Field& u, const BSplineField& e, const Transform& exact)
           }
           continue;
         }
-        const auto x = g.to_world({static_cast<double>(i), static_cast<double>(row % ny), static_cast<double>(row / ny)});
-        bool inside = true;
-        for (int a = 0; a < 3; ++a) inside = inside && t[a] >= 0 && t[a] <= static_cast<double>(dims[a] - 1);
-        if (inside) {  // the grid's last face, or a flat axis
-          const auto uo = sample_displacement(old, g_map, {x[0] + d[0], x[1] + d[1], x[2] + d[2]});
-          for (int a = 0; a < 3; ++a) out[a] = static_cast<float>(d[a] + uo[a]);
-        } else {
-          const auto z = exact_sampler.apply(x);
-          for (int a = 0; a < 3; ++a) out[a] = static_cast<float>(z[a] - x[a]);
-        }
+        // The grid's last face or a flat axis.
+        const auto uo = sample_displacement(old, g_map, g.to_world(t));
+        for (int a = 0; a < 3; ++a) out[a] = static_cast<float>(d[a] + uo[a]);
       }
     }
   });
