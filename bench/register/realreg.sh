@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # Real-head benchmark (issue 10, benchmarks 2 and 3): for each case of the realreg kit, in one invocation,
-# morphflow's shipped graphs (A, B, C: graphs/register_mono.yaml and register_multimodal.yaml; D: the latter) and the
-# peer (elastix 5.0.1, the kit's run_elastix.sh: Mattes MI, and mean squares on the normalised pair for the
-# mono-modal cases), on the same inputs; every field scored by the kit's eval_field.py; wall time and peak
-# memory by /usr/bin/time. Prints one markdown table (bench/RESULTS.md keeps the figures).
+# morphflow's shipped graphs (A, B, C: graphs/register_mono.yaml, register_mono_fine.yaml and
+# register_multimodal.yaml; D: the last) and the peer (elastix 5.0.1, the kit's run_elastix.sh: Mattes MI,
+# and mean squares on the normalised pair for the mono-modal cases), on the same inputs; every field scored
+# by the kit's eval_field.py; wall time and peak memory by /usr/bin/time. Prints one markdown table
+# (bench/RESULTS.md keeps the figures).
 # usage: bench/register/realreg.sh WORKDIR CASE [CASE ...]   e.g. DIR A D
 # WORKDIR must hold the kit's cases (REALREG_WORK=WORKDIR python3 ../shared/bench/realreg/prep.py A D).
 # Extra morphflow arguments (e.g. --set ffd3.lambda=10) go in MF_ARGS.
@@ -36,7 +37,7 @@ EOF
 for c in "$@"; do
   case_dir="$work/cases/$c"
   [ -d "$case_dir" ] || { echo "realreg: $case_dir is missing (run the kit's prep.py $c with REALREG_WORK=$work)" >&2; exit 2; }
-  graphs=(register_mono register_multimodal)
+  graphs=(register_mono register_mono_fine register_multimodal)
   peers=(mi ms)
   if [ "$c" = D ]; then graphs=(register_multimodal); peers=(mi); fi
   for graph in "${graphs[@]}"; do

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Known-field phantom benchmark (issue 10, benchmark 1): for each size, in one invocation, morphflow's
 # register_mono graph as shipped (thesis face-case settings, lambda 20), the same graph with the refinement
-# below, and the peer (elastix 5.0.1 AdvancedMeanSquares, the kit's run_elastix.sh), all on the same
+# below, register_mono_fine (a fourth level at 3.125 mm), and the peer (elastix 5.0.1 AdvancedMeanSquares, the kit's run_elastix.sh), all on the same
 # generated pair; every field scored by the kit's own evalfield.py; wall time and peak memory by
 # /usr/bin/time. Prints one table (bench/RESULTS.md keeps the figures).
 # usage: bench/register/regbench.sh WORKDIR SEED NXxNYxNZ [NXxNYxNZ ...]   e.g. DIR 1 128x128x128 256x256x160
@@ -35,12 +35,13 @@ for size in "$@"; do
   mkdir -p "$dir"
   /usr/bin/python3 "$kit/gen_phantom.py" "$nx" "$ny" "$nz" "$dir/data" "$seed"
   export REGBENCH_RESULTS="$dir/results.tsv"
-  for config in shipped refined; do
-    args=()
+  for config in shipped refined fine; do
+    graph=register_mono args=()
     [ "$config" = refined ] && args=("${refined[@]}")
-    echo "== $size morphflow register_mono ($config)"
+    [ "$config" = fine ] && graph=register_mono_fine
+    echo "== $size morphflow $graph ($config)"
     rm -rf "$dir/$config"
-    /usr/bin/time -v -o "$dir/time_$config.txt" "$mf" run "$root/graphs/register_mono.yaml" --cache "$dir/cache_$config" --quiet \
+    /usr/bin/time -v -o "$dir/time_$config.txt" "$mf" run "$root/graphs/$graph.yaml" --cache "$dir/cache_$config" --quiet \
       --input fixed="$dir/data/fixed.mha" --input moving="$dir/data/moving.mha" --report "$dir/$config.json" \
       --output field="$dir/$config/field.mha" --output warped="$dir/$config/warped.mha" \
       --output transform="$dir/$config/transform.txt" "${args[@]}" > /dev/null
