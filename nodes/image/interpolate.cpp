@@ -243,11 +243,13 @@ float ImageSampler::cubic(const std::array<double, 3>& ijk) const {
 
 namespace {
 
-// moving(x + u(x)) at every voxel x of `target`, u interleaved on that grid (nullptr: zero, a resampling).
-Image warp_offsets(const Image& moving, const Grid& target, const float* u, Interpolation mode, float outside) {
+// moving(P(x) + u(x)) at every voxel x of `target`: P affine (nullptr: the identity), u interleaved on
+// that grid (nullptr: zero).
+Image warp_offsets(const Image& moving, const Grid& target, const std::array<double, 16>* affine, const float* u,
+                   Interpolation mode, float outside) {
   Image out(target);
   const ImageSampler sampler(moving, mode);
-  const RowIndexMap rows(target, sampler.index_map());
+  const RowIndexMap rows(target, sampler.index_map(), affine);
   const auto& md = moving.grid.dims;
   const std::int64_t nx = target.dims[0], ny = target.dims[1], sy = md[0], sz = md[0] * md[1];
   const float zero[3] = {0, 0, 0};
@@ -278,16 +280,19 @@ Image warp_offsets(const Image& moving, const Grid& target, const float* u, Inte
 }  // namespace
 
 Image warp_by_field(const Image& moving, const Field& u, Interpolation mode, float outside) {
-  return warp_offsets(moving, u.grid, u.data.data(), mode, outside);
+  return warp_offsets(moving, u.grid, nullptr, u.data.data(), mode, outside);
 }
 
 Image warp_image(const Image& moving, const Grid& target, const Transform& t, Interpolation mode, float outside) {
-  // The identity (a resampling) and a dense field on the target grid itself (transform.from_field's): the
-  // field's value at each voxel is read directly rather than interpolated at a point on that voxel anyway.
-  if (t.elements.empty()) return warp_offsets(moving, target, nullptr, mode, outside);
-  if (t.elements.size() == 1 && t.elements[0].kind == TransformElement::Kind::Displacement &&
-      t.elements[0].field->grid.same_geometry(target))
-    return warp_offsets(moving, target, t.elements[0].field->data.data(), mode, outside);
+  // The identity (a resampling), one affine, and a dense field on the target grid itself
+  // (transform.from_field's): the moving index is then affine along each row, and the field's value at
+  // each voxel is read directly rather than interpolated at a point on that voxel anyway.
+  if (t.elements.empty()) return warp_offsets(moving, target, nullptr, nullptr, mode, outside);
+  const TransformElement& only = t.elements[0];
+  if (t.elements.size() == 1 && only.kind == TransformElement::Kind::Affine)
+    return warp_offsets(moving, target, &only.matrix, nullptr, mode, outside);
+  if (t.elements.size() == 1 && only.kind == TransformElement::Kind::Displacement && only.field->grid.same_geometry(target))
+    return warp_offsets(moving, target, nullptr, only.field->data.data(), mode, outside);
   Image out(target);
   const ImageSampler sampler(moving, mode);
   const TransformSampler chain(t);

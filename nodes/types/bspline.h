@@ -41,16 +41,18 @@ struct IndexMap {
   }
 };
 
-/// The continuous index in `target` of x + v, for x the voxel (i, j, k) of `grid`: t = base(j, k) + i step
-/// + A v, A the target's world-to-index matrix. One map per row, then 9 multiply-adds per voxel (the warps
-/// and compositions of whole grids, instead of a world position and a full map at every voxel).
+/// The continuous index in `target` of P(x) + v, for x the voxel (i, j, k) of `grid` and P an affine map
+/// (row-major 4x4; none: the identity): t = base(j, k) + i step + A v, A the target's world-to-index
+/// matrix. One map per row, then 9 multiply-adds per voxel (the warps and compositions of whole grids,
+/// instead of a world position and a full map at every voxel).
 struct RowIndexMap {
-  RowIndexMap(const Grid& grid, const IndexMap& target) : grid(grid), target(target) {
-    const auto o = target(grid.to_world({0, 0, 0})), x1 = target(grid.to_world({1, 0, 0}));
+  RowIndexMap(const Grid& grid, const IndexMap& target, const std::array<double, 16>* affine = nullptr)
+      : grid(grid), target(target), affine(affine) {
+    const auto o = map({0, 0, 0}), x1 = map({1, 0, 0});
     for (int a = 0; a < 3; ++a) step[a] = x1[a] - o[a];
   }
   std::array<double, 3> base(std::int64_t j, std::int64_t k) const {
-    return target(grid.to_world({0.0, static_cast<double>(j), static_cast<double>(k)}));
+    return map({0.0, static_cast<double>(j), static_cast<double>(k)});
   }
   std::array<double, 3> at(const std::array<double, 3>& row_base, std::int64_t i, const float* v) const {
     const auto& m = target.inverse;
@@ -61,7 +63,17 @@ struct RowIndexMap {
   }
   const Grid& grid;
   const IndexMap& target;
+  const std::array<double, 16>* affine;
   std::array<double, 3> step{};
+
+ private:
+  std::array<double, 3> map(const std::array<double, 3>& ijk) const {
+    const auto x = grid.to_world(ijk);
+    if (!affine) return target(x);
+    const auto& m = *affine;
+    return target({m[0] * x[0] + m[1] * x[1] + m[2] * x[2] + m[3], m[4] * x[0] + m[5] * x[1] + m[6] * x[2] + m[7],
+                   m[8] * x[0] + m[9] * x[1] + m[10] * x[2] + m[11]});
+  }
 };
 
 /// Index t strictly inside a cell of a grid of dims `d` whose axes are all longer than one voxel: the

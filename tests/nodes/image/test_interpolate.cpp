@@ -92,7 +92,7 @@ TEST_CASE("image.warp through a one-voxel translation shifts the image by one vo
   }
 }
 
-TEST_CASE("warping through a dense field on the target grid, or resampling, takes the direct path the general chain would") {
+TEST_CASE("warping through a dense field on the target grid, one affine, or resampling: the direct paths agree with the general chain") {
   Image moving = random_image({12, 10, 8}, 3);
   Image target = random_image({9, 7, 6}, 4);
   target.grid.origin = {-1, 5, 11};
@@ -111,14 +111,19 @@ TEST_CASE("warping through a dense field on the target grid, or resampling, take
     const Image fast = warp_image(moving, target.grid, *dense, mode, -1.0f);
     const Image general = warp_image(moving, target.grid, *chained, mode, -1.0f);
     for (std::size_t v = 0; v < fast.data.size(); ++v) CHECK(fast.data[v] == Approx(general.data[v]).margin(1e-3));
-    const Image resampled = warp_image(moving, target.grid, Transform(), mode, -1.0f);
-    const Image through_identity = warp_image(moving, target.grid, *Transform::affine({1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1}), mode, -1.0f);
-    int inside = 0;
-    for (std::size_t v = 0; v < resampled.data.size(); ++v) {
-      CHECK(resampled.data[v] == Approx(through_identity.data[v]).margin(1e-3));
-      inside += resampled.data[v] != -1.0f;
+    // A zero B-spline element in front: the same map, through the general path.
+    const auto zero = TransformElement::ffd(std::make_shared<BSplineField>(target.grid));
+    const auto rotated = Transform::affine({c2, 0, s2, 1.5, 0, 1, 0, -0.7, -s2, 0, c2, 0.4, 0, 0, 0, 1});
+    for (const auto& t : {std::make_shared<Transform>(), rotated}) {
+      const Image direct = warp_image(moving, target.grid, *t, mode, -1.0f);
+      const Image general = warp_image(moving, target.grid, *t->prepend(zero), mode, -1.0f);
+      int inside = 0;
+      for (std::size_t v = 0; v < direct.data.size(); ++v) {
+        CHECK(direct.data[v] == Approx(general.data[v]).margin(1e-3));
+        inside += direct.data[v] != -1.0f;
+      }
+      CHECK(inside > 50);  // the grids overlap: both paths sample the moving image, not only its outside
     }
-    CHECK(inside > 50);  // the grids overlap: both paths sample the moving image, not only its outside
   }
 }
 
