@@ -107,3 +107,26 @@ TEST_CASE("register_mono takes an optional fixed_mask: given, the affine and the
   for (const auto& n : empty.nodes)
     if (n.id == "affine") CHECK(n.error.find("the fixed mask is empty") != std::string::npos);
 }
+
+TEST_CASE("register_mono_fine is register_mono plus a level: after register_mono, only that level and what follows run") {
+  test::TempDir dir;
+  write_phantom_pair(dir);
+  Cache cache(dir / "cache");
+  const fs::path graphs = fs::path(MF_SOURCE_DIR) / "graphs";
+  REQUIRE(run_pipeline(test::builtin_registry(), load_pipeline(test::builtin_registry(), graphs / "register_mono.yaml", overrides(dir, 200)), cache, {}).ok());
+  auto o = overrides(dir, 200);
+  o.set.push_back({"ffd4.spacing_mm", "3.75"});  // half the phantom's ffd3 spacing, as 3.125 is of 6.25
+  o.set.push_back({"ffd4.working_spacing_mm", "3"});
+  const auto fine = run_pipeline(test::builtin_registry(), load_pipeline(test::builtin_registry(), graphs / "register_mono_fine.yaml", o), cache, {});
+  REQUIRE(fine.ok());
+  for (const char* id : {"match", "affine", "ffd1", "ffd2", "ffd3"}) CHECK(test::status_of(fine, id) == "cached");
+  for (const char* id : {"ffd4", "field", "warp", "folds"}) CHECK(test::status_of(fine, id) == "ran");
+  bool counted = false;
+  for (const auto& n : fine.nodes)
+    for (const auto& num : n.numbers)
+      if (n.id == "folds" && num.name == "stats.folded_voxels") {
+        CHECK(num.value == 0);
+        counted = true;
+      }
+  CHECK(counted);
+}
