@@ -4,8 +4,8 @@
 #include <cmath>
 
 #include "framework/context.h"
-#include "nodes/image/interpolate.h"
 #include "nodes/types/field_jacobian.h"
+#include "nodes/types/transform.h"
 
 namespace mf::nodes::registration {
 

@@ -4,14 +4,13 @@
 #pragma once
 #include "nodes/types/bspline.h"
 #include "nodes/types/image.h"
-#include "nodes/types/transform.h"
 
 namespace mf::nodes::registration {
 
 /// u <- the displacement of T o E, where u is T's displacement on its grid and E(x) = x + e(x):
 /// u'(x) = e(x) + u(x + e(x)), u trilinear. Where x + e(x) leaves the grid (by at most 0.4 of a control
-/// spacing, in the outermost voxels), u is read at the nearest point of the grid: the level's exact chain,
-/// which is its output, was there a third of its composition time through the border voxels of a head.
+/// spacing, in the outermost voxels), u is read at the nearest point of the grid. (The level's exact chain,
+/// which is its output, was sampled there instead: on a head's border voxels, 12-17% of the composition.)
 void compose_elementary(Field& u, const BSplineField& e);
 
 /// The smallest det(I + du/dx) over the grid (field_determinants: central differences), and how many
