@@ -20,8 +20,9 @@ nodes:
   # realreg case A head ASSD 0.540 -> 0.528 mm), and they were a fifth of the level's time.
   ffd3:   {type: register.ffd_level, in: {fixed: fixed, moving: match.matched, init: ffd2.transform, fixed_mask: fixed_mask},
            params: {spacing_mm: 6.25, lambda: 20, metric: sad, solver_iterations: 1}}
-  # The fine level on ffd3's working grid (1.25 mm, a fifth of its spacing), not a fifth of its own: case A
-  # at 0.8 mm gains 0.005 mm of ASSD for 2.3x the level's time and 2.7 GB. Two label steps per direction,
+  # The fine level on ffd3's working grid (1.25 mm, a fifth of its spacing; the fixed image's voxels if
+  # coarser), not a fifth of its own: case A at 0.8 mm gains 0.005 mm of ASSD for 2.3x the level's time,
+  # 2.7 GB and a few folded voxels. Two label steps per direction,
   # not five: the same surface (0.445 against 0.448 mm) in 70% of the level's time.
   ffd4:   {type: register.ffd_level, in: {fixed: fixed, moving: match.matched, init: ffd3.transform, fixed_mask: fixed_mask},
            params: {spacing_mm: 3.125, lambda: 20, metric: sad, solver_iterations: 1, labels: 2, working_spacing_mm: 1.25}}

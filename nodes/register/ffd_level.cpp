@@ -169,7 +169,8 @@ FfdLevelOut ffd_level_run(const FfdLevelIn& in, const FfdLevelParams& p, const C
   // after the affine, 1.0 mm after the 40 mm level at spacing/5; 0.32 mm at spacing/10, 0.30 mm at
   // spacing/20, which on case A's 0.8 mm grid costs twice the time for the same head Dice).
   const double divisor = metric == Metric::Nmi && !pointwise_mi ? 10 : 5;
-  const double working = p.working_spacing_mm > 0 ? p.working_spacing_mm : std::max(fixed_min_spacing, p.spacing_mm / divisor);
+  // Never finer than the fixed image: a finer grid only samples the images' interpolants.
+  const double working = std::max(fixed_min_spacing, p.working_spacing_mm > 0 ? p.working_spacing_mm : p.spacing_mm / divisor);
   const WorkingImages w = working_images(in, working);
   // The incoming chain (tens of B-spline elements) sampled exactly every three working voxels and
   // interpolated (cubic) between: its finest control spacing is at least twice this level's, ten working
@@ -254,7 +255,7 @@ FfdLevelOut ffd_level_run(const FfdLevelIn& in, const FfdLevelParams& p, const C
 }
 
 NodeType ffd_level_node() {
-  return NodeSpec<FfdLevelIn, FfdLevelOut, FfdLevelParams>("register.ffd_level", 11)
+  return NodeSpec<FfdLevelIn, FfdLevelOut, FfdLevelParams>("register.ffd_level", 12)
       .doc("One cubic B-spline control-grid level: each cycle labels every control point with one of 6n+1 axis "
            "displacements (an MRF solved by TRW-S) and composes the resulting elementary FFD onto the transform; "
            "optionally one more, with continuous coefficients (refine_iterations).")
@@ -278,7 +279,7 @@ NodeType ffd_level_node() {
       .param("support", &FfdLevelParams::support, "", in_range(0.5, 2.0),
              "half-width of each control point's data window in spacings, B-spline weighted (0.5: its cell)")
       .param("working_spacing_mm", &FfdLevelParams::working_spacing_mm, "mm", in_range(0.0, 100.0),
-             "voxel size of the data cost; 0 = max(fixed spacing, spacing_mm / 5), spacing_mm / 10 for nmi")
+             "voxel size of the data cost, at least the fixed image's; 0 = spacing_mm / 5 (spacing_mm / 10 for nmi)")
       .param("solver_iterations", &FfdLevelParams::solver_iterations, "", in_range(1, 1000), "TRW-S iterations at most (each a forward and a backward pass)")
       .param("refine_iterations", &FfdLevelParams::refine_iterations, "", in_range(0, 1000),
              "after the cycles, L-BFGS-B iterations of one more elementary FFD with continuous coefficients on the same "

@@ -178,3 +178,16 @@ TEST_CASE("register.ffd_level's continuous refinement lowers the energy and the 
   CHECK_THROWS_WITH(registration::ffd_level_run({pair.fixed, pair.moving, identity, nullptr}, p, null_context()),
                     "refine_iterations is set but metric is nmi: the continuous refinement has sad and ssd only");
 }
+
+TEST_CASE("register.ffd_level's working grid is never finer than the fixed image") {
+  const Pair pair = known_field_pair();  // 3 mm voxels
+  registration::FfdLevelParams p;
+  p.spacing_mm = 24;
+  p.cycles = 1;
+  for (const auto& [asked, used] : {std::pair{1.0, 3.0}, std::pair{4.0, 4.0}, std::pair{0.0, 4.8}}) {
+    p.working_spacing_mm = asked;
+    const auto out = registration::ffd_level_run({pair.fixed, pair.moving, nullptr, nullptr}, p, null_context());
+    CHECK(out.stats->get("working_spacing_mm").value() == Approx(used));
+    CHECK(out.warped->grid.spacing[0] == Approx(used));
+  }
+}
