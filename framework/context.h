@@ -31,9 +31,13 @@ inline const Context& null_context() {
   return ctx;
 }
 
-/// The one threading seam for nodes: calls body(lo, hi) on disjoint chunks of [begin, end) in parallel
+/// The threading seam for nodes (with parallel_invoke): calls body(lo, hi) on disjoint chunks of [begin, end) in parallel
 /// (TBB, under the global thread budget). `grain` is the smallest chunk worth a task.
 void parallel_for(std::int64_t begin, std::int64_t end, std::int64_t grain,
                   const std::function<void(std::int64_t, std::int64_t)>& body);
+
+/// Runs `a` and `b` at once when a second thread is free (each on one thread: their own bits do not
+/// depend on the thread count); returns when both have.
+void parallel_invoke(const std::function<void()>& a, const std::function<void()>& b);
 
 }  // namespace mf

@@ -90,11 +90,8 @@ std::vector<double> percentiles_of(std::vector<float> values, const std::vector<
 MatchIntensityOut match_intensity_run(const MatchIntensityIn& in, const MatchIntensityParams& p, const Context&) {
   // The two images' landmarks are independent serial passes (Otsu, selection): one per thread.
   std::vector<double> from, to;
-  parallel_for(0, 2, 1, [&](std::int64_t lo, std::int64_t hi) {
-    for (std::int64_t k = lo; k < hi; ++k)
-      if (k == 0) from = percentiles_of(foreground(*in.moving, in.moving_mask.get(), "moving"), p.percentiles);
-      else to = percentiles_of(foreground(*in.fixed, in.fixed_mask.get(), "fixed"), p.percentiles);
-  });
+  parallel_invoke([&] { from = percentiles_of(foreground(*in.moving, in.moving_mask.get(), "moving"), p.percentiles); },
+                  [&] { to = percentiles_of(foreground(*in.fixed, in.fixed_mask.get(), "fixed"), p.percentiles); });
   auto landmarks = std::make_shared<Scalars>();
   for (std::size_t i = 0; i < p.percentiles.size(); ++i)
     landmarks->set("moving_p" + std::to_string(static_cast<int>(p.percentiles[i])), from[i], "intensity")

@@ -209,13 +209,11 @@ void SurfaceLocator::build(std::int32_t id, std::int32_t first, std::int32_t cou
                    [axis](const Item& x, const Item& y) { return x.centroid[axis] < y.centroid[axis]; });
   node.left = id + 1;
   node.right = id + 1 + tree_size(half);
-  auto child = [&](std::int64_t c) {
-    if (c == 0) build(node.left, first, half, items);
-    else build(node.right, first + half, count - half, items);
-  };
+  auto left = [&] { build(node.left, first, half, items); };
+  auto right = [&] { build(node.right, first + half, count - half, items); };
   // The two halves own disjoint items and node ranges: large ones are built at once.
-  if (count >= kParallelBuild) parallel_for(0, 2, 1, [&](std::int64_t lo, std::int64_t hi) { for (auto c = lo; c < hi; ++c) child(c); });
-  else child(0), child(1);
+  if (count >= kParallelBuild) parallel_invoke(left, right);
+  else left(), right();
   for (const std::int32_t c : {node.left, node.right})
     for (int d = 0; d < 3; ++d) node.lo[d] = std::min(node.lo[d], nodes_[c].lo[d]), node.hi[d] = std::max(node.hi[d], nodes_[c].hi[d]);
   nodes_[id] = node;

@@ -226,9 +226,8 @@ AffineOut affine_run(const AffineIn& in, const AffineParams& p, const Context& c
   // Each image's moments are one serial sum (their bits must not depend on the threads: the NMI affine is
   // sensitive to the last bits of its start), so the two images take one thread each.
   Moments fm, mm;
-  parallel_for(0, p.init != "none" ? 2 : 1, 1, [&](std::int64_t lo, std::int64_t hi) {
-    for (std::int64_t k = lo; k < hi; ++k) (k == 0 ? fm : mm) = moments_of(k == 0 ? fixed : moving);
-  });
+  if (p.init != "none") parallel_invoke([&] { fm = moments_of(fixed); }, [&] { mm = moments_of(moving); });
+  else fm = moments_of(fixed);
   model.centre = fm.centre;
   std::vector<double> params(static_cast<std::size_t>(model.parameter_count()), 0.0);
   if (p.init != "none") {
