@@ -74,7 +74,7 @@ JacobianOut jacobian_run(const JacobianIn& in, const JacobianParams& p, const Co
 }
 
 NodeType jacobian_node() {
-  return NodeSpec<JacobianIn, JacobianOut, JacobianParams>("transform.jacobian", 5)
+  return NodeSpec<JacobianIn, JacobianOut, JacobianParams>("transform.jacobian", 6)
       .doc("The Jacobian determinant of the transform at every voxel of the reference grid, exact through "
            "the whole chain; a determinant <= 0 is a fold. A dense field on the reference grid itself (e.g. "
            "transform.from_field's) is measured by central differences at its samples, where its trilinear "

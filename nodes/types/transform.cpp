@@ -63,6 +63,9 @@ std::array<double, 3> sample_field(const Field& field, const IndexMap& map, cons
     const double f = std::floor(ijk[a]);
     base[a] = static_cast<std::int64_t>(f);
     frac[a] = ijk[a] - f;
+    // On the last slice itself, the cell inside: the same value, and the gradient the field has there
+    // rather than the fade to zero beyond it (a field read at its own faces does not fold).
+    if (g.dims[a] > 1 && base[a] == g.dims[a] - 1 && frac[a] < 1e-6) base[a] -= 1, frac[a] += 1;
     if (g.dims[a] == 1) {  // a flat axis: only its single slice exists
       if (std::abs(ijk[a]) > 0.5) {
         if (gradient) gradient->fill(0);

@@ -281,6 +281,24 @@ TEST_CASE("a dense-field element's Jacobian matches central differences inside a
   }
 }
 
+TEST_CASE("a dense-field element's Jacobian on its own last slices is the field's, not the fade beyond them") {
+  // A linear field sampled on the grid: trilinear interpolation reproduces it, so its Jacobian is I + G
+  // at every voxel, the last ones included (a registration level checks its incoming transform for folds
+  // at control points on the image's faces).
+  auto f = std::make_shared<mf::Field>(oblique_grid({5, 4, 6}, {2, 3, 4}));
+  const double g[9] = {0.05, -0.02, 0.01, 0.03, 0.04, -0.01, 0.0, 0.02, -0.03};
+  for (std::int64_t v = 0; v < f->grid.voxel_count(); ++v) {
+    const auto x = f->grid.to_world({double(v % 5), double((v / 5) % 4), double(v / 20)});
+    for (int r = 0; r < 3; ++r) f->data[3 * v + r] = static_cast<float>(g[3 * r] * x[0] + g[3 * r + 1] * x[1] + g[3 * r + 2] * x[2]);
+  }
+  const auto t = Transform().prepend(TransformElement::displacement(f));
+  std::array<double, 9> j;
+  for (const Point at : {Point{4, 3, 5}, Point{4, 1.5, 2.5}, Point{0, 3, 0}, Point{2.5, 1.5, 5}}) {
+    t->apply_with_jacobian(f->grid.to_world(at), j);
+    for (int k = 0; k < 9; ++k) CHECK(j[k] == Approx((k % 4 == 0 ? 1.0 : 0.0) + g[k]).margin(1e-5));
+  }
+}
+
 TEST_CASE("a dense-field element gives the same bits with or without its Jacobian, inside, at the edge and beyond") {
   auto f = std::make_shared<mf::Field>(oblique_grid({5, 4, 6}, {2, 3, 4}));
   std::mt19937 rng(5);
