@@ -15,9 +15,11 @@ inputs:
 nodes:
   # lambda 80, not register_mono's 20: a mesh needs a smoother field than an image overlap does. On
   # seg3d_t1 / icbm152ext at 20 the JR 0.6-0.8 bin lost 3.9 / 2.7 points against the atlas; at 80 every
-  # bin is within 1.8 / 1.2 points and the skin error is 0.43 / 0.89 mm (0.37 / 0.77 at 20).
+  # bin is within 1.8 / 1.2 points and the skin error is 0.43 / 0.89 mm (0.37 / 0.77 at 20). Without
+  # register_mono's continuous refinements, for the same reason: with them (bench/mesh/face_mono.sh,
+  # 2026-12-24) seg3d_t1's skin error is 0.39 mm but its 0.6-0.8 bin 2.5 points below the atlas's (2.0 without).
   register:      {graph: register_mono.yaml, in: {fixed: atlas_image, moving: patient_image},
-                  params: {"ffd1.lambda": 80, "ffd2.lambda": 80, "ffd3.lambda": 80}}
+                  params: {"ffd1.lambda": 80, "ffd2.lambda": 80, "ffd3.lambda": 80, "ffd1.refine_iterations": 0, "ffd2.refine_iterations": 0}}
   warp:          {type: mesh.warp, in: {mesh: atlas_mesh, transform: register.transform}, params: {outside: keep}}
   quality:       {type: mesh.quality, in: {mesh: warp.mesh, atlas: atlas_mesh}}
   repair:        {type: mesh.repair, in: {mesh: warp.mesh}, params: {surface_sets: [skin]}}

@@ -16,10 +16,15 @@ inputs:
 nodes:
   match:  {type: image.match_intensity, in: {moving: moving, fixed: fixed}}
   affine: {type: register.affine, in: {fixed: fixed, moving: match.matched, fixed_mask: fixed_mask}, params: {transform: affine, metric: sad}}
+  # The two coarser levels end with a continuous refinement of their energy (20 L-BFGS-B iterations on one
+  # more elementary FFD, docs/registration.md): the labellings' axis moves leave it short of its minimum.
+  # regbench seeds 1, 2 at 128^3 and 256x256x160: mean error 0.865 / 0.910 / 0.982 / 1.180 -> 0.732 /
+  # 0.634 / 0.841 / 0.997 voxel, for 0.15-0.6 s; realreg case A head Dice / ASSD unchanged (0.9931 /
+  # 0.534 -> 0.9930 / 0.540 mm; with the fourth level of register_mono_fine 0.9943 / 0.445 -> 0.99425 / 0.450).
   ffd1:   {type: register.ffd_level, in: {fixed: fixed, moving: match.matched, init: affine.transform, fixed_mask: fixed_mask},
-           params: {spacing_mm: 25, lambda: 20, metric: sad}}
+           params: {spacing_mm: 25, lambda: 20, metric: sad, refine_iterations: 20}}
   ffd2:   {type: register.ffd_level, in: {fixed: fixed, moving: match.matched, init: ffd1.transform, fixed_mask: fixed_mask},
-           params: {spacing_mm: 12.5, lambda: 20, metric: sad}}
+           params: {spacing_mm: 12.5, lambda: 20, metric: sad, refine_iterations: 20}}
   # One TRW-S iteration (a forward and a backward pass) per cycle at the finest level, not 3: more lower the
   # energy, not the error (regbench seeds 1, 2 at 128^3 and 256x256x160: mean error within 0.006 voxel;
   # realreg case A head ASSD 0.540 -> 0.528 mm), and they were a fifth of the level's time.

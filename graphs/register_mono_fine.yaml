@@ -11,10 +11,11 @@ inputs:
 nodes:
   match:  {type: image.match_intensity, in: {moving: moving, fixed: fixed}}
   affine: {type: register.affine, in: {fixed: fixed, moving: match.matched, fixed_mask: fixed_mask}, params: {transform: affine, metric: sad}}
+  # The coarser levels as in register_mono (its comments say why), so the two graphs share their results.
   ffd1:   {type: register.ffd_level, in: {fixed: fixed, moving: match.matched, init: affine.transform, fixed_mask: fixed_mask},
-           params: {spacing_mm: 25, lambda: 20, metric: sad}}
+           params: {spacing_mm: 25, lambda: 20, metric: sad, refine_iterations: 20}}
   ffd2:   {type: register.ffd_level, in: {fixed: fixed, moving: match.matched, init: ffd1.transform, fixed_mask: fixed_mask},
-           params: {spacing_mm: 12.5, lambda: 20, metric: sad}}
+           params: {spacing_mm: 12.5, lambda: 20, metric: sad, refine_iterations: 20}}
   # One TRW-S iteration (a forward and a backward pass) per cycle at the finest level, not 3: more lower the
   # energy, not the error (regbench seeds 1, 2 at 128^3 and 256x256x160: mean error within 0.006 voxel;
   # realreg case A head ASSD 0.540 -> 0.528 mm), and they were a fifth of the level's time.

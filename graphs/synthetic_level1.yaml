@@ -19,10 +19,12 @@ nodes:
   patient_image: {type: mesh.voxelize, in: {surface: patient_surface, reference: atlas_image.image}}
   affine: {type: register.affine, in: {fixed: atlas_image.image, moving: patient_image.image},
            params: {transform: affine, metric: sad}}
+  # As in register_mono, the two coarser levels end with a continuous refinement (the built-in demo's node
+  # error against the known truth: 0.597 -> 0.540 mm mean, surface error 0.088 -> 0.069 mm).
   ffd1:   {type: register.ffd_level, in: {fixed: atlas_image.image, moving: patient_image.image, init: affine.transform},
-           params: {spacing_mm: 20, lambda: 1, metric: sad}}
+           params: {spacing_mm: 20, lambda: 1, metric: sad, refine_iterations: 20}}
   ffd2:   {type: register.ffd_level, in: {fixed: atlas_image.image, moving: patient_image.image, init: ffd1.transform},
-           params: {spacing_mm: 10, lambda: 1, metric: sad}}
+           params: {spacing_mm: 10, lambda: 1, metric: sad, refine_iterations: 20}}
   ffd3:   {type: register.ffd_level, in: {fixed: atlas_image.image, moving: patient_image.image, init: ffd2.transform},
            params: {spacing_mm: 5, lambda: 1, metric: sad}}
   folds:  {type: transform.jacobian, in: {transform: ffd3.transform, reference: atlas_image.image}, params: {sample_spacing_mm: 2}}

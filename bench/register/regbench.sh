@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Known-field phantom benchmark (issue 10, benchmark 1): for each size, in one invocation, morphflow's
-# register_mono graph as shipped (thesis face-case settings, lambda 20), the same graph with the refinement
-# below, register_mono_fine (a fourth level at 3.125 mm), and the peer (elastix 5.0.1 AdvancedMeanSquares, the kit's run_elastix.sh), all on the same
+# register_mono graph as shipped (thesis face-case settings, lambda 20), the same graph without its two
+# continuous refinements (the thesis's discrete levels alone), register_mono_fine (a fourth level at
+# 3.125 mm), and the peer (elastix 5.0.1 AdvancedMeanSquares, the kit's run_elastix.sh), all on the same
 # generated pair; every field scored by the kit's own evalfield.py; wall time and peak memory by
 # /usr/bin/time. Prints one table (bench/RESULTS.md keeps the figures).
 # usage: bench/register/regbench.sh WORKDIR SEED NXxNYxNZ [NXxNYxNZ ...]   e.g. DIR 1 128x128x128 256x256x160
@@ -12,9 +13,8 @@ kit="$root/../shared/bench/regbench"
 mf="$root/build/tools/morphflow"
 work=$1 seed=$2
 shift 2
-# The refined configuration: the shipped graph with the continuous refinement on at its two coarser levels
-# (register.ffd_level's refine_iterations; off as shipped, since it costs realreg case A a little head overlap).
-refined=(--set ffd1.refine_iterations=50 --set ffd2.refine_iterations=50)
+# The discrete configuration: the shipped graph with the continuous refinement of its two coarser levels off.
+discrete=(--set ffd1.refine_iterations=0 --set ffd2.refine_iterations=0)
 
 table="$work/table.md"
 mkdir -p "$work"
@@ -35,9 +35,9 @@ for size in "$@"; do
   mkdir -p "$dir"
   /usr/bin/python3 "$kit/gen_phantom.py" "$nx" "$ny" "$nz" "$dir/data" "$seed"
   export REGBENCH_RESULTS="$dir/results.tsv"
-  for config in shipped refined fine; do
+  for config in shipped discrete fine; do
     graph=register_mono args=()
-    [ "$config" = refined ] && args=("${refined[@]}")
+    [ "$config" = discrete ] && args=("${discrete[@]}")
     [ "$config" = fine ] && graph=register_mono_fine
     echo "== $size morphflow $graph ($config)"
     rm -rf "$dir/$config"
