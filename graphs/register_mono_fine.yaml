@@ -1,8 +1,8 @@
 morphflow: 1
 doc: >
   register_mono.yaml with a fourth B-spline level at 3.125 mm: the head's surface in finer detail, in
-  about 1.5x the time (realreg case A, seg3d_t1 -> colin27 at 0.8 mm: head Dice / ASSD 0.9943 /
-  0.445 mm against 0.9931 / 0.534 with three levels; bench/RESULTS.md). The phantoms of the regbench kit,
+  about 1.5x the time (realreg case A, seg3d_t1 -> colin27 at 0.8 mm: head Dice / ASSD 0.99425 /
+  0.450 mm against 0.99303 / 0.540 with three levels; bench/RESULTS.md). The phantoms of the regbench kit,
   whose field is smooth at 12 mm, gain nothing from it. Everything else is register_mono's.
 inputs:
   fixed:  {type: image, doc: "atlas image (the transform's domain)", default: ../../shared/data/mr/colin27_t1.nii.gz}
