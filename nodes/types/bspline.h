@@ -41,6 +41,12 @@ struct IndexMap {
   }
 };
 
+/// m x for a row-major 4x4 affine m (its last row 0 0 0 1) and a point x.
+inline std::array<double, 3> affine_point(const std::array<double, 16>& m, const std::array<double, 3>& x) {
+  return {m[0] * x[0] + m[1] * x[1] + m[2] * x[2] + m[3], m[4] * x[0] + m[5] * x[1] + m[6] * x[2] + m[7],
+          m[8] * x[0] + m[9] * x[1] + m[10] * x[2] + m[11]};
+}
+
 /// The continuous index in `target` of P(x) + v, for x the voxel (i, j, k) of `grid` and P an affine map
 /// (row-major 4x4; none: the identity): t = base(j, k) + i step + A v, A the target's world-to-index
 /// matrix. One map per row, then 9 multiply-adds per voxel (the warps and compositions of whole grids,
@@ -69,10 +75,7 @@ struct RowIndexMap {
  private:
   std::array<double, 3> map(const std::array<double, 3>& ijk) const {
     const auto x = grid.to_world(ijk);
-    if (!affine) return target(x);
-    const auto& m = *affine;
-    return target({m[0] * x[0] + m[1] * x[1] + m[2] * x[2] + m[3], m[4] * x[0] + m[5] * x[1] + m[6] * x[2] + m[7],
-                   m[8] * x[0] + m[9] * x[1] + m[10] * x[2] + m[11]});
+    return target(affine ? affine_point(*affine, x) : x);
   }
 };
 

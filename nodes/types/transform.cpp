@@ -174,8 +174,7 @@ std::array<double, 3> TransformSampler::step(std::size_t i, const std::array<dou
   if (e.kind == TransformElement::Kind::Affine) {
     const auto& m = e.matrix;
     if (jac) *jac = {m[0], m[1], m[2], m[4], m[5], m[6], m[8], m[9], m[10]};
-    return {m[0] * p[0] + m[1] * p[1] + m[2] * p[2] + m[3], m[4] * p[0] + m[5] * p[1] + m[6] * p[2] + m[7],
-            m[8] * p[0] + m[9] * p[1] + m[10] * p[2] + m[11]};
+    return affine_point(m, p);
   }
   std::array<double, 3> u;
   if (e.kind == TransformElement::Kind::Displacement) {
