@@ -259,6 +259,165 @@ float two_tap_cost(bool sad, const float* f, const float* w, const std::int64_t*
   return (s[0] + s[1]) + (s[2] + s[3]);
 }
 
+// The separable path, where the lattice has the grid's orientation and the metric is SAD or SSD: a
+// window's weight is a product of 1D B-spline factors and a label shifts every voxel of it alike, so each
+// label's residual image is reduced along x, then y, then z. Each voxel is read once per label, where
+// gathering every window read it once per window holding it (8 times at support 1), out of order.
+
+// Along one axis, the voxels each control index's window covers (first, first + 1, ...) and their factors.
+struct AxisTaps {
+  std::vector<std::int64_t> first;
+  std::vector<std::vector<float>> weight;  ///< the B-spline factor (0 beyond the support)
+  std::vector<std::vector<float>> count;   ///< 1 where the factor is positive: the window's voxel count
+};
+
+// The same windows as collect_window's separable branch, axis by axis.
+AxisTaps axis_taps(std::int64_t voxels, std::int64_t controls, double t0, double step, double support) {
+  AxisTaps taps;
+  for (std::int64_t c = 0; c < controls; ++c) {
+    std::int64_t lo = 0, hi = voxels - 1;
+    if (controls > 1) {
+      lo = std::max<std::int64_t>(0, static_cast<std::int64_t>(std::ceil((double(c) - support - t0) / step - 1e-9)));
+      hi = std::min<std::int64_t>(voxels - 1, static_cast<std::int64_t>(std::floor((double(c) + support - t0) / step + 1e-9)));
+    }
+    std::vector<float> w, n;
+    for (std::int64_t i = lo; i <= hi; ++i) {
+      double f = 1;
+      if (controls > 1) {
+        const double off = t0 + static_cast<double>(i) * step - double(c);
+        f = off < -support || off >= support ? 0.0 : bspline_basis(off);
+      }
+      w.push_back(static_cast<float>(f));
+      n.push_back(f > 0 ? 1.0f : 0.0f);
+    }
+    taps.first.push_back(lo);
+    taps.weight.push_back(std::move(w));
+    taps.count.push_back(std::move(n));
+  }
+  return taps;
+}
+
+// sums[p * values + v] = sum over control point p's window of its weight times value v at each voxel, the
+// weight the product of the three axes' factors (`counting`: their indicators). row(v, j, k, r) writes
+// value v along grid row (j, k) into r[0 .. nx). Values go in groups, so that the per-slice partial sums
+// stay within a few tens of megabytes whatever the image.
+template <class Row>
+void separable_sums(const std::array<AxisTaps, 3>& taps, const std::array<std::int64_t, 3>& dims, int values,
+                    bool counting, const Row& row, std::vector<float>& sums) {
+  const std::int64_t nx = dims[0], ny = dims[1], nz = dims[2];
+  const auto ncx = static_cast<std::int64_t>(taps[0].first.size()), ncy = static_cast<std::int64_t>(taps[1].first.size()),
+             ncz = static_cast<std::int64_t>(taps[2].first.size());
+  auto factors = [&](int a) -> const std::vector<std::vector<float>>& { return counting ? taps[a].count : taps[a].weight; };
+  sums.assign(static_cast<std::size_t>(ncx * ncy * ncz * values), 0.0f);
+  const std::int64_t plane = ncx * ncy;
+  const int group = static_cast<int>(std::clamp<std::int64_t>((std::int64_t{1} << 23) / std::max<std::int64_t>(1, nz * plane), 1, values));
+  std::vector<float> z_partial;  // [k][value in group][cy][cx]
+  for (int v0 = 0; v0 < values; v0 += group) {
+    const int nv = std::min(group, values - v0);
+    z_partial.assign(static_cast<std::size_t>(nz * nv * plane), 0.0f);
+    parallel_for(0, nz, 1, [&](std::int64_t lo, std::int64_t hi) {
+      std::vector<float> r(static_cast<std::size_t>(nx)), x_partial(static_cast<std::size_t>(nv * ny * ncx));
+      for (std::int64_t k = lo; k < hi; ++k) {
+        for (std::int64_t j = 0; j < ny; ++j)
+          for (int v = 0; v < nv; ++v) {
+            row(v0 + v, j, k, r.data());
+            float* out = &x_partial[static_cast<std::size_t>((v * ny + j) * ncx)];
+            for (std::int64_t cx = 0; cx < ncx; ++cx) {
+              const auto& w = factors(0)[static_cast<std::size_t>(cx)];
+              const float* rr = r.data() + taps[0].first[static_cast<std::size_t>(cx)];
+              float s = 0;
+              for (std::size_t i = 0; i < w.size(); ++i) s += w[i] * rr[i];
+              out[cx] = s;
+            }
+          }
+        float* zk = &z_partial[static_cast<std::size_t>(k * nv * plane)];
+        for (int v = 0; v < nv; ++v)
+          for (std::int64_t cy = 0; cy < ncy; ++cy) {
+            const auto& w = factors(1)[static_cast<std::size_t>(cy)];
+            const std::int64_t j0 = taps[1].first[static_cast<std::size_t>(cy)];
+            float* out = zk + (v * ncy + cy) * ncx;
+            for (std::size_t t = 0; t < w.size(); ++t) {
+              const float* in = &x_partial[static_cast<std::size_t>((v * ny + j0 + std::int64_t(t)) * ncx)];
+              for (std::int64_t cx = 0; cx < ncx; ++cx) out[cx] += w[t] * in[cx];
+            }
+          }
+      }
+    });
+    parallel_for(0, ncz, 1, [&](std::int64_t lo, std::int64_t hi) {
+      std::vector<float> acc(static_cast<std::size_t>(nv * plane));
+      for (std::int64_t cz = lo; cz < hi; ++cz) {
+        std::fill(acc.begin(), acc.end(), 0.0f);
+        const auto& w = factors(2)[static_cast<std::size_t>(cz)];
+        const std::int64_t k0 = taps[2].first[static_cast<std::size_t>(cz)];
+        for (std::size_t t = 0; t < w.size(); ++t) {
+          const float* in = &z_partial[static_cast<std::size_t>((k0 + std::int64_t(t)) * nv * plane)];
+          for (std::int64_t q = 0; q < nv * plane; ++q) acc[static_cast<std::size_t>(q)] += w[t] * in[q];
+        }
+        for (int v = 0; v < nv; ++v)
+          for (std::int64_t q = 0; q < plane; ++q)
+            sums[static_cast<std::size_t>((cz * plane + q) * values + v0 + v)] = acc[static_cast<std::size_t>(v * plane + q)];
+      }
+    });
+  }
+}
+
+// The SAD / SSD unary on the separable path (see above); the same definition as the window path.
+std::vector<float> separable_cost(const Image& fixed, const Padded& pad, const Image* mask, const Grid& lattice,
+                                  const AxisMaps& axes, const std::vector<Shift>& shift, bool sad, double support) {
+  const Grid& g = fixed.grid;
+  std::array<AxisTaps, 3> taps;
+  for (int a = 0; a < 3; ++a) taps[a] = axis_taps(g.dims[a], lattice.dims[a], axes.t0[a], axes.step[a], support);
+  const std::int64_t nx = g.dims[0];
+  auto mask_row = [&](std::int64_t j, std::int64_t k) { return mask ? &mask->data[static_cast<std::size_t>(g.index(0, j, k))] : nullptr; };
+  // The windows' weight sums and voxel counts (in the mask), once.
+  std::vector<float> sum_w, count;
+  auto in_mask = [&](int, std::int64_t j, std::int64_t k, float* r) {
+    const float* m = mask_row(j, k);
+    for (std::int64_t i = 0; i < nx; ++i) r[i] = !m || m[i] > 0.5f ? 1.0f : 0.0f;
+  };
+  separable_sums(taps, g.dims, 1, false, in_mask, sum_w);
+  separable_sums(taps, g.dims, 1, true, in_mask, count);
+  const int num_labels = static_cast<int>(shift.size());
+  auto residual = [&](int l, std::int64_t j, std::int64_t k, float* r) {
+    const float* f = &fixed.data[static_cast<std::size_t>(g.index(0, j, k))];
+    const float* base = pad.data.data() + pad.index(0, j, k);
+    const Shift& sh = shift[static_cast<std::size_t>(l)];
+    if (sh.taps == 1) {
+      const float w0 = sh.weight[0];
+      const float* p0 = base + sh.offset[0];
+      for (std::int64_t i = 0; i < nx; ++i) r[i] = f[i] - w0 * p0[i];
+    } else if (sh.taps == 2) {
+      const float w0 = sh.weight[0], w1 = sh.weight[1];
+      const float* p0 = base + sh.offset[0];
+      const float* p1 = base + sh.offset[1];
+      for (std::int64_t i = 0; i < nx; ++i) r[i] = f[i] - (w0 * p0[i] + w1 * p1[i]);
+    } else {
+      for (std::int64_t i = 0; i < nx; ++i) {
+        float v = 0;
+        for (int c = 0; c < sh.taps; ++c) v += sh.weight[c] * base[i + sh.offset[c]];
+        r[i] = f[i] - v;
+      }
+    }
+    if (sad)
+      for (std::int64_t i = 0; i < nx; ++i) r[i] = std::abs(r[i]);
+    else
+      for (std::int64_t i = 0; i < nx; ++i) r[i] = r[i] * r[i];
+    if (const float* m = mask_row(j, k))
+      for (std::int64_t i = 0; i < nx; ++i) r[i] = m[i] > 0.5f ? r[i] : 0.0f;
+  };
+  std::vector<float> unary;
+  separable_sums(taps, g.dims, num_labels, false, residual, unary);
+  const std::int64_t points = lattice.voxel_count();
+  parallel_for(0, points, 256, [&](std::int64_t lo, std::int64_t hi) {
+    for (std::int64_t p = lo; p < hi; ++p) {
+      const bool empty = count[static_cast<std::size_t>(p)] < 7.5f;
+      const float inv = empty ? 0.0f : 1.0f / sum_w[static_cast<std::size_t>(p)];
+      for (int l = 0; l < num_labels; ++l) unary[static_cast<std::size_t>(p * num_labels + l)] *= inv;
+    }
+  });
+  return unary;
+}
+
 }  // namespace
 
 std::vector<float> data_cost(const Image& fixed, const Image& warped, const Image* mask, const Grid& lattice,
@@ -267,7 +426,6 @@ std::vector<float> data_cost(const Image& fixed, const Image& warped, const Imag
   const Grid& g = fixed.grid;
   const std::int64_t num_points = lattice.voxel_count();
   const int num_labels = static_cast<int>(labels.size());
-  std::vector<float> unary(static_cast<std::size_t>(num_points * num_labels), 0.0f);
   const IndexMap to_lattice(lattice);
   const auto axes = axis_maps(g, lattice, to_lattice);
   const ImageSampler sampler(warped, Interpolation::Linear);
@@ -287,6 +445,15 @@ std::vector<float> data_cost(const Image& fixed, const Image& warped, const Imag
   const Padded pad = padded(warped, margin);
   std::vector<Shift> shift;
   for (const auto& t : shift_index) shift.push_back(make_shift(t, pad.dims));
+  // The separable path needs every label's taps inside the padding (true but along a flat axis).
+  const bool all_inside = std::all_of(shift.begin(), shift.end(), [&](const Shift& sh) {
+    for (int a = 0; a < 3; ++a)
+      if (sh.floor[a] + margin[a] < 0 || sh.floor[a] + (sh.has_upper[a] ? 1 : 0) > margin[a]) return false;
+    return true;
+  });
+  if (axes && !pmi && (metric == Metric::Sad || metric == Metric::Ssd) && all_inside)
+    return separable_cost(fixed, pad, mask, lattice, *axes, shift, metric == Metric::Sad, support);
+  std::vector<float> unary(static_cast<std::size_t>(num_points * num_labels), 0.0f);
   const float* w_data = pad.data.data();
   parallel_for(0, num_points, 4, [&](std::int64_t lo, std::int64_t hi) {
     Window win;
