@@ -18,8 +18,12 @@ nodes:
   # bin is within 1.8 / 1.2 points and the skin error is 0.43 / 0.89 mm (0.37 / 0.77 at 20). Without
   # register_mono's continuous refinements, for the same reason: with them (bench/mesh/face_mono.sh,
   # 2026-12-24) seg3d_t1's skin error is 0.39 mm but its 0.6-0.8 bin 2.5 points below the atlas's (2.0 without).
+  # And register_mono's levels as they were before its eighth run (support 0.5, the data cost on grids at
+  # spacing / 5, smoothed to them): with its present ones that bin is 2.35 points below (skin error 0.421 mm).
   register:      {graph: register_mono.yaml, in: {fixed: atlas_image, moving: patient_image},
-                  params: {"ffd1.lambda": 80, "ffd2.lambda": 80, "ffd3.lambda": 80, "ffd1.refine_iterations": 0, "ffd2.refine_iterations": 0}}
+                  params: {"ffd1.lambda": 80, "ffd2.lambda": 80, "ffd3.lambda": 80, "ffd1.refine_iterations": 0, "ffd2.refine_iterations": 0,
+                           "ffd1.support": 0.5, "ffd2.support": 0.5, "ffd3.support": 0.5, "ffd1.working_spacing_mm": 0,
+                           "ffd2.working_spacing_mm": 0, "ffd1.smoothing_mm": 0, "ffd2.smoothing_mm": 0}}
   warp:          {type: mesh.warp, in: {mesh: atlas_mesh, transform: register.transform}, params: {outside: keep}}
   quality:       {type: mesh.quality, in: {mesh: warp.mesh, atlas: atlas_mesh}}
   repair:        {type: mesh.repair, in: {mesh: warp.mesh}, params: {surface_sets: [skin]}}

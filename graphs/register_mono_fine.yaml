@@ -1,9 +1,12 @@
 morphflow: 1
 doc: >
-  register_mono.yaml with a fourth B-spline level at 3.125 mm: the head's surface in finer detail, in
-  about 1.5x the time (realreg case A, seg3d_t1 -> colin27 at 0.8 mm: head Dice / ASSD 0.99425 /
-  0.450 mm against 0.99303 / 0.540 with three levels; bench/RESULTS.md). The phantoms of the regbench kit,
-  whose field is smooth at 12 mm, gain nothing from it. Everything else is register_mono's.
+  register_mono.yaml's chain with a fourth B-spline level at 3.125 mm: the head's surface in finer detail,
+  in about 1.5x the time (realreg case A, seg3d_t1 -> colin27 at 0.8 mm: head Dice / ASSD 0.99425 /
+  0.450 mm against 0.99311 / 0.545 with register_mono's three levels; bench/RESULTS.md). The phantoms of
+  the regbench kit, whose field is smooth at 12 mm, gain nothing from it. Its three coarser levels keep
+  the settings register_mono had before the eighth run (lambda 20, support 0.5, the data cost on grids at
+  spacing / 5 and smoothed to them): under register_mono's present ones the fourth level ends at 0.99418 /
+  0.456 mm, and with its own lambda 10 and support 1 at 0.99421 / 0.458.
 inputs:
   fixed:  {type: image, doc: "atlas image (the transform's domain)", default: ../../shared/data/mr/colin27_t1.nii.gz}
   moving: {type: image, doc: "patient image", default: ../../shared/data/mr/seg3d_t1.nii.gz}
@@ -11,7 +14,8 @@ inputs:
 nodes:
   match:  {type: image.match_intensity, in: {moving: moving, fixed: fixed}}
   affine: {type: register.affine, in: {fixed: fixed, moving: match.matched, fixed_mask: fixed_mask}, params: {transform: affine, metric: sad}}
-  # The coarser levels as in register_mono (its comments say why), so the two graphs share their results.
+  # The coarser levels as register_mono's were before the eighth run (see doc): its comments say why the
+  # refinement and the single TRW-S iteration.
   ffd1:   {type: register.ffd_level, in: {fixed: fixed, moving: match.matched, init: affine.transform, fixed_mask: fixed_mask},
            params: {spacing_mm: 25, lambda: 20, metric: sad, refine_iterations: 20}}
   ffd2:   {type: register.ffd_level, in: {fixed: fixed, moving: match.matched, init: ffd1.transform, fixed_mask: fixed_mask},

@@ -29,13 +29,15 @@ struct WorkingImages {
   std::unique_ptr<Image> mask;
 };
 
-// `img` anti-aliased and resampled at `spacing` (never finer than its own) over its whole extent.
-Image smoothed_resample(const Image& img, double spacing) {
+// `img` anti-aliased for voxels of `smoothing` mm and resampled at `spacing` (neither finer than its own)
+// over its whole extent.
+Image smoothed_resample(const Image& img, double spacing, double smoothing) {
   std::array<double, 3> sigma, s;
   Grid g = img.grid;
   for (int a = 0; a < 3; ++a) {
     s[a] = img.grid.dims[a] > 1 ? std::max(spacing, img.grid.spacing[a]) : img.grid.spacing[a];
-    sigma[a] = 0.5 * std::sqrt(std::max(0.0, s[a] * s[a] - img.grid.spacing[a] * img.grid.spacing[a]));
+    const double scale = img.grid.dims[a] > 1 ? std::max(smoothing, s[a]) : s[a];
+    sigma[a] = 0.5 * std::sqrt(std::max(0.0, scale * scale - img.grid.spacing[a] * img.grid.spacing[a]));
     if (img.grid.dims[a] > 1) {
       const double extent = img.grid.spacing[a] * static_cast<double>(img.grid.dims[a] - 1);
       g.dims[a] = static_cast<std::int64_t>(std::ceil(extent / s[a] - 1e-6)) + 1;
@@ -45,10 +47,10 @@ Image smoothed_resample(const Image& img, double spacing) {
   return warp_image(gaussian_blur(img, sigma), g, Transform(), Interpolation::Linear, 0.0f);
 }
 
-WorkingImages working_images(const FfdLevelIn& in, double spacing) {
+WorkingImages working_images(const FfdLevelIn& in, double spacing, double smoothing) {
   WorkingImages w;
-  w.fixed = smoothed_resample(*in.fixed, spacing);
-  w.moving = smoothed_resample(*in.moving, spacing);
+  w.fixed = smoothed_resample(*in.fixed, spacing, smoothing);
+  w.moving = smoothed_resample(*in.moving, spacing, smoothing);
   if (in.fixed_mask) {
     w.mask = std::make_unique<Image>(warp_image(*in.fixed_mask, w.fixed.grid, Transform(), Interpolation::Linear, 0.0f));
     if (std::none_of(w.mask->data.begin(), w.mask->data.end(), [](float v) { return v > 0.5f; }))
@@ -171,7 +173,7 @@ FfdLevelOut ffd_level_run(const FfdLevelIn& in, const FfdLevelParams& p, const C
   const double divisor = metric == Metric::Nmi && !pointwise_mi ? 10 : 5;
   // Never finer than the fixed image: a finer grid only samples the images' interpolants.
   const double working = std::max(fixed_min_spacing, p.working_spacing_mm > 0 ? p.working_spacing_mm : p.spacing_mm / divisor);
-  const WorkingImages w = working_images(in, working);
+  const WorkingImages w = working_images(in, working, p.smoothing_mm);
   // The incoming chain (tens of B-spline elements) sampled exactly every three working voxels and
   // interpolated (cubic) between: its finest control spacing is at least twice this level's, ten working
   // voxels or more, so the working field loses under a hundredth of a voxel; the output transform stays
@@ -246,7 +248,8 @@ FfdLevelOut ffd_level_run(const FfdLevelIn& in, const FfdLevelParams& p, const C
   const auto folds = field_folds(u);
   stats->set("metric_before", metric_before).set("metric_after", masked_metric(w.fixed, warped_w, w.mask.get(), metric))
       .set("min_jacobian", folds.min_det).set("fold_fraction", static_cast<double>(folds.folded) / static_cast<double>(u.grid.voxel_count()))
-      .set("control_points", static_cast<double>(lattice.voxel_count())).set("working_spacing_mm", working, "mm");
+      .set("control_points", static_cast<double>(lattice.voxel_count())).set("working_spacing_mm", working, "mm")
+      .set("smoothing_mm", std::max(working, p.smoothing_mm), "mm");
   auto out = std::make_shared<Transform>(*total);
   out->domain = in.fixed->grid;
   // What the level matched, at its working resolution: the moving image on the fixed grid at full
@@ -280,6 +283,10 @@ NodeType ffd_level_node() {
              "half-width of each control point's data window in spacings, B-spline weighted (0.5: its cell)")
       .param("working_spacing_mm", &FfdLevelParams::working_spacing_mm, "mm", in_range(0.0, 100.0),
              "voxel size of the data cost, at least the fixed image's; 0 = spacing_mm / 5 (spacing_mm / 10 for nmi)")
+      .param("smoothing_mm", &FfdLevelParams::smoothing_mm, "mm", in_range(0.0, 100.0),
+             "scale the images are anti-aliased to before the data cost (Gaussian sigma = sqrt(smoothing^2 - voxel^2) / 2); "
+             "0 = working_spacing_mm. Above it, trilinear interpolation of the working images adds little blur to what the "
+             "smoothing gives, so the data cost does not favour shifts by whole working voxels")
       .param("solver_iterations", &FfdLevelParams::solver_iterations, "", in_range(1, 1000), "TRW-S iterations at most (each a forward and a backward pass)")
       .param("refine_iterations", &FfdLevelParams::refine_iterations, "", in_range(0, 1000),
              "after the cycles, L-BFGS-B iterations of one more elementary FFD with continuous coefficients on the same "

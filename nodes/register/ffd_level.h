@@ -35,6 +35,7 @@ struct FfdLevelParams {
   double support = 0.5;             ///< data window half-width, in control spacings
   double working_spacing_mm = 0.0;  ///< voxel size of the data cost, at least the fixed image's;
                                     ///< 0 = spacing / 5 (spacing / 10 for nmi)
+  double smoothing_mm = 0.0;        ///< scale the images are anti-aliased to (0: the working spacing)
   int solver_iterations = 3;        ///< TRW-S at most (realreg case A: 3, 5, 10 and 30 give the same head overlap)
   int refine_iterations = 0;        ///< after the cycles, L-BFGS-B iterations of one continuous elementary FFD (0: none)
   std::int64_t refine_samples = 50000;  ///< random working-grid points of its data term

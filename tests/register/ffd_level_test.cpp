@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <random>
 
 #include "framework/error.h"
 #include "nodes/image/phantom.h"
@@ -190,4 +191,39 @@ TEST_CASE("register.ffd_level's working grid is never finer than the fixed image
     CHECK(out.stats->get("working_spacing_mm").value() == Approx(used));
     CHECK(out.warped->grid.spacing[0] == Approx(used));
   }
+}
+
+TEST_CASE("register.ffd_level's smoothing_mm smooths the working images to its scale, never below the working grid's") {
+  Grid g;
+  g.dims = {30, 30, 30};
+  g.spacing = {2, 2, 2};
+  auto noise = [&](unsigned seed) {
+    auto img = std::make_shared<Image>(g);
+    std::mt19937 rng(seed);
+    std::normal_distribution<float> n(100, 10);
+    for (auto& v : img->data) v = n(rng);
+    return img;
+  };
+  const auto fixed = noise(1), moving = noise(2);
+  registration::FfdLevelParams p;
+  p.spacing_mm = 20;
+  p.cycles = 1;
+  p.max_displacement = 0.01;  // the warped output is then the moving working image, to 0.2 mm
+  p.working_spacing_mm = 2;
+  auto spread = [&](double smoothing) {
+    p.smoothing_mm = smoothing;
+    const auto out = registration::ffd_level_run({fixed, moving, nullptr, nullptr}, p, null_context());
+    CHECK(out.stats->get("smoothing_mm").value() == Approx(std::max(2.0, smoothing)));
+    double s = 0, s2 = 0;
+    for (float v : out.warped->data) s += v, s2 += double(v) * v;
+    const double n = static_cast<double>(out.warped->data.size());
+    return std::sqrt(s2 / n - (s / n) * (s / n));
+  };
+  const double none = spread(0), below = spread(1), eight = spread(8);
+  INFO("noise sd " << none << " / " << below << " / " << eight);
+  CHECK(none > 9);
+  CHECK(below == Approx(none));
+  // sigma = sqrt(8^2 - 2^2) / 2 = 3.9 mm, 1.9 voxels: white noise keeps about (2 sqrt(pi) 1.9)^-1.5 of its sd.
+  CHECK(eight < 0.15 * none);
+  CHECK(eight > 0.03 * none);
 }

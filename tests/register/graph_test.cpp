@@ -108,16 +108,20 @@ TEST_CASE("register_mono takes an optional fixed_mask: given, the affine and the
     if (n.id == "affine") CHECK(n.error.find("the fixed mask is empty") != std::string::npos);
 }
 
-TEST_CASE("register_mono_fine is register_mono plus a level: after register_mono, only that level and what follows run") {
+TEST_CASE("register_mono_fine runs on a phantom pair, and a new lambda for its fourth level reruns only that level and what follows") {
   test::TempDir dir;
   write_phantom_pair(dir);
   Cache cache(dir / "cache");
-  const fs::path graphs = fs::path(MF_SOURCE_DIR) / "graphs";
-  REQUIRE(run_pipeline(test::builtin_registry(), load_pipeline(test::builtin_registry(), graphs / "register_mono.yaml", overrides(dir, 200)), cache, {}).ok());
-  auto o = overrides(dir, 200);
-  o.set.push_back({"ffd4.spacing_mm", "3.75"});  // half the phantom's ffd3 spacing, as 3.125 is of 6.25
-  o.set.push_back({"ffd4.working_spacing_mm", "3"});
-  const auto fine = run_pipeline(test::builtin_registry(), load_pipeline(test::builtin_registry(), graphs / "register_mono_fine.yaml", o), cache, {});
+  const fs::path graph = fs::path(MF_SOURCE_DIR) / "graphs/register_mono_fine.yaml";
+  auto fine_overrides = [&](const char* ffd4_lambda) {
+    auto o = overrides(dir, 200);
+    o.set.push_back({"ffd4.spacing_mm", "3.75"});  // half the phantom's ffd3 spacing, as 3.125 is of 6.25
+    o.set.push_back({"ffd4.working_spacing_mm", "3"});
+    o.set.push_back({"ffd4.lambda", ffd4_lambda});
+    return o;
+  };
+  REQUIRE(run_pipeline(test::builtin_registry(), load_pipeline(test::builtin_registry(), graph, fine_overrides("20")), cache, {}).ok());
+  const auto fine = run_pipeline(test::builtin_registry(), load_pipeline(test::builtin_registry(), graph, fine_overrides("40")), cache, {});
   REQUIRE(fine.ok());
   for (const char* id : {"match", "affine", "ffd1", "ffd2", "ffd3"}) CHECK(test::status_of(fine, id) == "cached");
   for (const char* id : {"ffd4", "field", "warp", "folds"}) CHECK(test::status_of(fine, id) == "ran");
