@@ -13,7 +13,7 @@ inputs:
   atlas_mesh:    {type: mesh, doc: "calibrated atlas FE mesh, mm, with a skin node set", default: atlas/out/face_atlas.vtu}
   patient_image: {type: image, doc: "patient head MR (T1)", default: ../../shared/data/mr/seg3d_t1.nii.gz}
 nodes:
-  # lambda 80, not register_mono's 20: a mesh needs a smoother field than an image overlap does. On
+  # lambda 80, not register_mono's 10: a mesh needs a smoother field than an image overlap does. On
   # seg3d_t1 / icbm152ext at 20 the JR 0.6-0.8 bin lost 3.9 / 2.7 points against the atlas; at 80 every
   # bin is within 1.8 / 1.2 points and the skin error is 0.43 / 0.89 mm (0.37 / 0.77 at 20). Without
   # register_mono's continuous refinements, for the same reason: with them (bench/mesh/face_mono.sh,
