@@ -445,7 +445,7 @@ std::vector<float> data_cost(const Image& fixed, const Image& warped, const Imag
   const Padded pad = padded(warped, margin);
   std::vector<Shift> shift;
   for (const auto& t : shift_index) shift.push_back(make_shift(t, pad.dims));
-  // The separable path needs every label's taps inside the padding (true but along a flat axis).
+  // The separable path needs every label's taps inside the padding: always, but for a shift along a flat axis.
   const bool all_inside = std::all_of(shift.begin(), shift.end(), [&](const Shift& sh) {
     for (int a = 0; a < 3; ++a)
       if (sh.floor[a] + margin[a] < 0 || sh.floor[a] + (sh.has_upper[a] ? 1 : 0) > margin[a]) return false;
