@@ -29,6 +29,9 @@ double bspline_basis(double x) {
   return 2.0 / 3 - x * x + x * x * x / 2;
 }
 
+// A window's 1D factor at lattice offset `off` from its control point: the basis within `support`, else 0.
+double window_factor(double off, double support) { return off < -support || off >= support ? 0.0 : bspline_basis(off); }
+
 // Where the lattice has the working grid's orientation: lattice index t_a = t0[a] + i_a step[a].
 struct AxisMaps {
   std::array<double, 3> t0, step;
@@ -74,7 +77,7 @@ void collect_window(const Grid& g, const Grid& lattice, const IndexMap& to_latti
         double w = 1;
         if (lattice.dims[a] > 1) {
           const double off = axes->t0[a] + static_cast<double>(i) * axes->step[a] - c[a];
-          w = off < -support || off >= support ? 0.0 : bspline_basis(off);
+          w = window_factor(off, support);
         }
         w1.push_back(w);
       }
@@ -101,11 +104,7 @@ void collect_window(const Grid& g, const Grid& lattice, const IndexMap& to_latti
         const auto t = to_lattice(g.to_world({double(i), double(j), double(k)}));
         double w = 1;
         for (int a = 0; a < 3; ++a)
-          if (lattice.dims[a] > 1) {
-            const double off = t[a] - c[a];
-            if (off < -support || off >= support) w = 0;
-            else w *= bspline_basis(off);
-          }
+          if (lattice.dims[a] > 1) w *= window_factor(t[a] - c[a], support);
         const std::int64_t v = g.index(i, j, k);
         if (w > 0 && (!mask || mask->data[v] > 0.5f)) win.voxels.push_back(v), win.weights.push_back(static_cast<float>(w));
       }
@@ -284,8 +283,7 @@ AxisTaps axis_taps(std::int64_t voxels, std::int64_t controls, double t0, double
     for (std::int64_t i = lo; i <= hi; ++i) {
       double f = 1;
       if (controls > 1) {
-        const double off = t0 + static_cast<double>(i) * step - double(c);
-        f = off < -support || off >= support ? 0.0 : bspline_basis(off);
+        f = window_factor(t0 + static_cast<double>(i) * step - double(c), support);
       }
       w.push_back(static_cast<float>(f));
       n.push_back(f > 0 ? 1.0f : 0.0f);

@@ -173,7 +173,8 @@ FfdLevelOut ffd_level_run(const FfdLevelIn& in, const FfdLevelParams& p, const C
   const double divisor = metric == Metric::Nmi && !pointwise_mi ? 10 : 5;
   // Never finer than the fixed image: a finer grid only samples the images' interpolants.
   const double working = std::max(fixed_min_spacing, p.working_spacing_mm > 0 ? p.working_spacing_mm : p.spacing_mm / divisor);
-  const WorkingImages w = working_images(in, working, p.smoothing_mm);
+  const double smoothing = std::max(working, p.smoothing_mm);
+  const WorkingImages w = working_images(in, working, smoothing);
   // The incoming chain (tens of B-spline elements) sampled exactly every three working voxels and
   // interpolated (cubic) between: its finest control spacing is at least twice this level's, ten working
   // voxels or more, so the working field loses under a hundredth of a voxel; the output transform stays
@@ -249,7 +250,7 @@ FfdLevelOut ffd_level_run(const FfdLevelIn& in, const FfdLevelParams& p, const C
   stats->set("metric_before", metric_before).set("metric_after", masked_metric(w.fixed, warped_w, w.mask.get(), metric))
       .set("min_jacobian", folds.min_det).set("fold_fraction", static_cast<double>(folds.folded) / static_cast<double>(u.grid.voxel_count()))
       .set("control_points", static_cast<double>(lattice.voxel_count())).set("working_spacing_mm", working, "mm")
-      .set("smoothing_mm", std::max(working, p.smoothing_mm), "mm");
+      .set("smoothing_mm", smoothing, "mm");
   auto out = std::make_shared<Transform>(*total);
   out->domain = in.fixed->grid;
   // What the level matched, at its working resolution: the moving image on the fixed grid at full
