@@ -17,13 +17,16 @@ namespace mf::tools {
 // gets fresh pages (the kernel zeroes each one: clear_page was 13% of perf's samples in one level), so
 // malloc also keeps what it has: no mmap per allocation (mmap_max=0, every block from the heaps) and no
 // trimming of the heap's top. Case A register_mono: 18.5 -> 16.6 s; peak RSS 1.14 -> 1.45 GB, as freed
-// blocks are reused rather than returned.
+// blocks are reused rather than returned. And one arena for every thread (arena_max=1): each thread's own
+// arena kept the blocks it had freed for itself, so a volume a worker freed in one node was not reused by
+// another thread in the next (case A register_multimodal_fine: peak RSS 2.09 -> 1.53 GB, 39.6 -> 37.3 s;
+// the nodes' inner loops do not allocate, so one arena's lock costs nothing measurable).
 void reexec_with_huge_pages(char** argv) {
   const char* old = std::getenv("GLIBC_TUNABLES");
   std::string tunables = old ? old : "";
   if (tunables.find("glibc.malloc.hugetlb") != std::string::npos) return;
   tunables += (tunables.empty() ? "" : ":") +
-              std::string("glibc.malloc.hugetlb=1:glibc.malloc.mmap_max=0:glibc.malloc.trim_threshold=4294967295");
+              std::string("glibc.malloc.hugetlb=1:glibc.malloc.mmap_max=0:glibc.malloc.trim_threshold=4294967295:glibc.malloc.arena_max=1");
   if (setenv("GLIBC_TUNABLES", tunables.c_str(), 1) != 0) return;
   execv("/proc/self/exe", argv);
   // Not re-executed (no /proc, say): run as we are, without leaving the tunable to child processes.

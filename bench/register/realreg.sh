@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Real-head benchmark (issue 10, benchmarks 2 and 3): for each case of the realreg kit, in one invocation,
-# morphflow's shipped graphs (A, B, C: graphs/register_mono.yaml, register_mono_fine.yaml and
-# register_multimodal.yaml; D: the last) and the peer (elastix 5.0.1, the kit's run_elastix.sh: Mattes MI,
+# morphflow's shipped graphs (A, B, C: graphs/register_mono.yaml, register_mono_fine.yaml,
+# register_multimodal.yaml and register_multimodal_fine.yaml; D: the last two) and the peer (elastix 5.0.1, the kit's run_elastix.sh: Mattes MI,
 # and mean squares on the normalised pair for the mono-modal cases), on the same inputs; every field scored
 # by the kit's eval_field.py; wall time and peak memory by /usr/bin/time. Prints one markdown table
 # (bench/RESULTS.md keeps the figures).
@@ -37,9 +37,9 @@ EOF
 for c in "$@"; do
   case_dir="$work/cases/$c"
   [ -d "$case_dir" ] || { echo "realreg: $case_dir is missing (run the kit's prep.py $c with REALREG_WORK=$work)" >&2; exit 2; }
-  graphs=(register_mono register_mono_fine register_multimodal)
+  graphs=(register_mono register_mono_fine register_multimodal register_multimodal_fine)
   peers=(mi ms)
-  if [ "$c" = D ]; then graphs=(register_multimodal); peers=(mi); fi
+  if [ "$c" = D ]; then graphs=(register_multimodal register_multimodal_fine); peers=(mi); fi
   for graph in "${graphs[@]}"; do
     out="$work/$c/morphflow_$graph"
     rm -rf "$out" "$work/$c/cache"

@@ -258,7 +258,8 @@ float two_tap_cost(bool sad, const float* f, const float* w, const std::int64_t*
   return (s[0] + s[1]) + (s[2] + s[3]);
 }
 
-// The separable path, where the lattice has the grid's orientation and the metric is SAD or SSD: a
+// The separable path, where the lattice has the grid's orientation and the cost is a sum over voxels (SAD,
+// SSD, pointwise MI): a
 // window's weight is a product of 1D B-spline factors and a label shifts every voxel of it alike, so each
 // label's residual image is reduced along x, then y, then z. Each voxel is read once per label, where
 // gathering every window read it once per window holding it (8 times at support 1), out of order.
@@ -359,9 +360,10 @@ void separable_sums(const std::array<AxisTaps, 3>& taps, const std::array<std::i
   }
 }
 
-// The SAD / SSD unary on the separable path (see above); the same definition as the window path.
+// The SAD / SSD / pointwise-MI unary on the separable path (see above); the same definition as the window path.
 std::vector<float> separable_cost(const Image& fixed, const Padded& pad, const Image* mask, const Grid& lattice,
-                                  const AxisMaps& axes, const std::vector<Shift>& shift, bool sad, double support) {
+                                  const AxisMaps& axes, const std::vector<Shift>& shift, bool sad, const PmiTable* pmi,
+                                  double support) {
   const Grid& g = fixed.grid;
   std::array<AxisTaps, 3> taps;
   for (int a = 0; a < 3; ++a) taps[a] = axis_taps(g.dims[a], lattice.dims[a], axes.t0[a], axes.step[a], support);
@@ -380,26 +382,29 @@ std::vector<float> separable_cost(const Image& fixed, const Padded& pad, const I
     const float* f = &fixed.data[static_cast<std::size_t>(g.index(0, j, k))];
     const float* base = pad.data.data() + pad.index(0, j, k);
     const Shift& sh = shift[static_cast<std::size_t>(l)];
+    // r = the shifted moving row, then the per-voxel cost against f.
     if (sh.taps == 1) {
       const float w0 = sh.weight[0];
       const float* p0 = base + sh.offset[0];
-      for (std::int64_t i = 0; i < nx; ++i) r[i] = f[i] - w0 * p0[i];
+      for (std::int64_t i = 0; i < nx; ++i) r[i] = w0 * p0[i];
     } else if (sh.taps == 2) {
       const float w0 = sh.weight[0], w1 = sh.weight[1];
       const float* p0 = base + sh.offset[0];
       const float* p1 = base + sh.offset[1];
-      for (std::int64_t i = 0; i < nx; ++i) r[i] = f[i] - (w0 * p0[i] + w1 * p1[i]);
+      for (std::int64_t i = 0; i < nx; ++i) r[i] = w0 * p0[i] + w1 * p1[i];
     } else {
       for (std::int64_t i = 0; i < nx; ++i) {
         float v = 0;
         for (int c = 0; c < sh.taps; ++c) v += sh.weight[c] * base[i + sh.offset[c]];
-        r[i] = f[i] - v;
+        r[i] = v;
       }
     }
-    if (sad)
-      for (std::int64_t i = 0; i < nx; ++i) r[i] = std::abs(r[i]);
+    if (pmi)
+      for (std::int64_t i = 0; i < nx; ++i) r[i] = (*pmi)(f[i], r[i]);
+    else if (sad)
+      for (std::int64_t i = 0; i < nx; ++i) r[i] = std::abs(f[i] - r[i]);
     else
-      for (std::int64_t i = 0; i < nx; ++i) r[i] = r[i] * r[i];
+      for (std::int64_t i = 0; i < nx; ++i) r[i] = (f[i] - r[i]) * (f[i] - r[i]);
     if (const float* m = mask_row(j, k))
       for (std::int64_t i = 0; i < nx; ++i) r[i] = m[i] > 0.5f ? r[i] : 0.0f;
   };
@@ -449,8 +454,8 @@ std::vector<float> data_cost(const Image& fixed, const Image& warped, const Imag
       if (sh.floor[a] + margin[a] < 0 || sh.floor[a] + (sh.has_upper[a] ? 1 : 0) > margin[a]) return false;
     return true;
   });
-  if (axes && !pmi && (metric == Metric::Sad || metric == Metric::Ssd) && all_inside)
-    return separable_cost(fixed, pad, mask, lattice, *axes, shift, metric == Metric::Sad, support);
+  if (axes && (pmi || metric == Metric::Sad || metric == Metric::Ssd) && all_inside)
+    return separable_cost(fixed, pad, mask, lattice, *axes, shift, metric == Metric::Sad, pmi, support);
   std::vector<float> unary(static_cast<std::size_t>(num_points * num_labels), 0.0f);
   const float* w_data = pad.data.data();
   parallel_for(0, num_points, 4, [&](std::int64_t lo, std::int64_t hi) {

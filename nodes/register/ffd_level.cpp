@@ -259,7 +259,7 @@ FfdLevelOut ffd_level_run(const FfdLevelIn& in, const FfdLevelParams& p, const C
 }
 
 NodeType ffd_level_node() {
-  return NodeSpec<FfdLevelIn, FfdLevelOut, FfdLevelParams>("register.ffd_level", 12)
+  return NodeSpec<FfdLevelIn, FfdLevelOut, FfdLevelParams>("register.ffd_level", 13)
       .doc("One cubic B-spline control-grid level: each cycle labels every control point with one of 6n+1 axis "
            "displacements (an MRF solved by TRW-S) and composes the resulting elementary FFD onto the transform; "
            "optionally one more, with continuous coefficients (refine_iterations).")

@@ -7,17 +7,26 @@ namespace mf::nodes::registration {
 
 namespace {
 
-// One-bin Gaussian along both axes of a bins x bins table (the Parzen window of the histogram).
+// The Parzen window of the histogram: a Gaussian of 2.5 bins along both axes, truncated at 3 sigma. A
+// wide window lets an intensity pair near the histogram's ridge cost in proportion to its distance from
+// it, not by the few counts of its own bin. Measured on realreg (2026-12-24), case A head ASSD after
+// three mi levels from 25 mm (lambda 5): one bin truncated at one bin (before) 0.764 mm, one bin 0.685,
+// two 0.636, three 0.644; in graphs/register_multimodal_fine.yaml, case A / case D (identity truth, mean
+// |u| in the brain): two bins 0.439 / 0.500 mm, 2.5 bins 0.444 / 0.480.
 void smooth(std::vector<double>& h, int bins) {
-  const double k[3] = {0.27901, 0.44198, 0.27901};  // sigma 1 bin, truncated at 1 and renormalised
+  constexpr double kSigma = 2.5;
+  constexpr int kRadius = 8;  // ceil(3 sigma)
+  double k[2 * kRadius + 1], ks = 0;
+  for (int o = -kRadius; o <= kRadius; ++o) ks += k[o + kRadius] = std::exp(-0.5 * o * o / (kSigma * kSigma));
+  for (double& x : k) x /= ks;
   std::vector<double> t(h.size());
   for (int pass = 0; pass < 2; ++pass) {
     for (int a = 0; a < bins; ++a)
       for (int b = 0; b < bins; ++b) {
         double s = 0;
-        for (int o = -1; o <= 1; ++o) {
+        for (int o = -kRadius; o <= kRadius; ++o) {
           const int i = pass == 0 ? std::clamp(a + o, 0, bins - 1) : a, j = pass == 0 ? b : std::clamp(b + o, 0, bins - 1);
-          s += k[o + 1] * h[static_cast<std::size_t>(i) * bins + j];
+          s += k[o + kRadius] * h[static_cast<std::size_t>(i) * bins + j];
         }
         t[static_cast<std::size_t>(a) * bins + b] = s;
       }

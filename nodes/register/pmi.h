@@ -9,7 +9,7 @@ namespace mf::nodes::registration {
 
 /// cost(f, m) = -log(p(f, m) / (p(f) p(m))), the joint and marginal distributions of fixed and moving
 /// intensities over the working grid (inside the mask when given) under the current transform: 64 x 64
-/// bins over each image's range, Gaussian-smoothed by one bin (Parzen), bilinear between bin centres. Its
+/// bins over each image's range, Gaussian-smoothed by 2.5 bins (Parzen), bilinear between bin centres. Its
 /// mean over all voxels is -MI, so a control point's window mean is that window's share of the global
 /// -MI: every window is scored by the whole image's statistics (a 16-bin histogram of a cell's few hundred
 /// voxels is mostly empty bins; realreg case A: its finer levels barely move the metric).

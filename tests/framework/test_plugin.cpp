@@ -83,7 +83,9 @@ TEST_CASE("a plugin built for another ABI is refused naming both versions", "[pl
                "plugin " + path + " was built for plugin ABI " + std::to_string(kPluginAbi + 100) +
                    ", this morphflow has ABI " + std::to_string(kPluginAbi),
                "rebuild the plugin against this version of morphflow");
-  CHECK(r.nodes().size() == test_registry().nodes().size() - 4);  // nothing was added
+  Registry builtin;
+  register_builtin(builtin);
+  CHECK(r.nodes().size() == builtin.nodes().size());  // nothing was added
 }
 
 TEST_CASE("a missing plugin file is a clear error", "[plugin]") {

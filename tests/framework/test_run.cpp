@@ -408,6 +408,31 @@ TEST_CASE("changing image.arith's constant while b is connected reruns only the 
   CHECK_FALSE(key_of(second.report, "d") == key_of(first.report, "d"));
 }
 
+TEST_CASE("an output nothing reads leaves memory once stored; the report still has it", "[run][memory]") {
+  trace().reset();
+  TempDir dir;
+  auto g = write_yaml(dir, "g.yaml",
+                      "morphflow: 1\nnodes:\n"
+                      "  p: {type: test.pair, params: {tag: p, value: 4}}\n"
+                      "  c: {type: test.count, in: {a: p.kept}, params: {tag: c}}\n");
+  auto run = run_graph(g, dir / "cache", threads(1));
+  REQUIRE(run.report.ok());
+  CHECK(trace().spare_alive == 0);  // dropped before c ran, though the run was not over
+  const auto& p = record_of(run.report, "p");
+  REQUIRE(p.summaries.size() == 2);
+  CHECK(p.summaries[1].find("value=-4") != std::string::npos);
+  // Read by a node, it stays until that node has it.
+  trace().reset();
+  auto g2 = write_yaml(dir, "g2.yaml",
+                       "morphflow: 1\nnodes:\n"
+                       "  p: {type: test.pair, params: {tag: p, value: 5}}\n"
+                       "  c: {type: test.count, in: {a: p.kept, b: p.spare}, params: {tag: c}}\n");
+  auto second = run_graph(g2, dir / "cache", threads(1));
+  REQUIRE(second.report.ok());
+  CHECK(trace().spare_alive == 1);
+  CHECK(record_of(second.report, "c").summaries.at(0).find("value=1") != std::string::npos);  // 1 + 5 - 5
+}
+
 // ---- incremental reruns ----
 
 TEST_CASE("when nothing changed nothing runs", "[run][incremental]") {

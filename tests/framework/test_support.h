@@ -110,6 +110,9 @@ struct Trace {
   std::atomic<int> sleepers_started{0};
   std::atomic<bool> spinning{false};  ///< a test.spin node is inside its loop
   std::atomic<bool> release{false};   ///< lets test.spin nodes return without being cancelled
+  std::weak_ptr<const Scalars> spare;  ///< the last test.pair node's `spare` output (guarded by mutex)
+  bool spare_made = false;             ///< a test.pair node has run (guarded by mutex)
+  int spare_alive = -1;                ///< 1 / 0: `spare` was / was not in memory when the last test.count began
 
   void reset() {
     std::lock_guard lock(mutex);
@@ -121,6 +124,9 @@ struct Trace {
     sleepers_started = 0;
     spinning = false;
     release = false;
+    spare.reset();
+    spare_made = false;
+    spare_alive = -1;
   }
   void begin(const std::string& tag) {
     std::lock_guard lock(mutex);
@@ -177,6 +183,10 @@ struct CountParams {
 };
 inline TestOut count_run(const TestIn& in, const CountParams& p, const Context&) {
   trace().begin(p.tag);
+  {
+    std::lock_guard lock(trace().mutex);
+    if (trace().spare_made) trace().spare_alive = trace().spare.expired() ? 0 : 1;
+  }
   auto out = scalars_of(p.value + input_value(in.a) + input_value(in.b));
   trace().end(p.tag);
   return {out};
@@ -238,6 +248,22 @@ inline TestOut spin_run(const TestIn& in, const SpinParams& p, const Context& ct
   return {scalars_of(input_value(in.a))};
 }
 
+/// test.pair: `kept` = value, `spare` = -value, remembered (weakly) in trace().spare.
+struct PairOut {
+  std::shared_ptr<const Scalars> kept, spare;
+};
+inline PairOut pair_run(const TestIn&, const CountParams& p, const Context&) {
+  trace().begin(p.tag);
+  auto spare = scalars_of(-p.value);
+  {
+    std::lock_guard lock(trace().mutex);
+    trace().spare = spare;
+    trace().spare_made = true;
+  }
+  trace().end(p.tag);
+  return {scalars_of(p.value), spare};
+}
+
 inline NodeType count_node(int version = 1) {
   return NodeSpec<TestIn, TestOut, CountParams>("test.count", version)
       .doc("Test node: adds its inputs' values to `value` and counts its runs.")
@@ -252,6 +278,15 @@ inline NodeType count_node(int version = 1) {
 
 inline void register_test_nodes(Registry& r) {
   r.add(count_node());
+  r.add(NodeSpec<TestIn, PairOut, CountParams>("test.pair", 1)
+            .doc("Test node: two outputs, value and -value.")
+            .optional_input("a", &TestIn::a, "ignored")
+            .output("kept", &PairOut::kept, "value")
+            .output("spare", &PairOut::spare, "-value")
+            .param("value", &CountParams::value, "", in_range(-1000.0, 1000.0), "the outputs' value")
+            .param("tag", &CountParams::tag, "", any_value(), "name under which runs are counted")
+            .param("salt", &CountParams::salt, "", in_range(0, 100), "changes the key, not the output")
+            .run(&pair_run));
   r.add(NodeSpec<TestIn, TestOut, SleepParams>("test.sleep", 1)
             .doc("Test node: records when it started and ended.")
             .optional_input("a", &TestIn::a, "passed through")

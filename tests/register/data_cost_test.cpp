@@ -3,6 +3,7 @@
 #include <array>
 #include <cmath>
 #include <random>
+#include <string>
 
 #include "nodes/image/interpolate.h"
 #include "nodes/register/data_cost.h"
@@ -19,11 +20,12 @@ double basis(double x) {
   return x >= 2 ? 0 : x >= 1 ? std::pow(2 - x, 3) / 6 : 2.0 / 3 - x * x + x * x * x / 2;
 }
 
-// The definition in data_cost.h, voxel by voxel: B-spline weighted SAD (or SSD) of fixed against
-// warped(x + d), the warped image clamped to its border, over the voxels within `support` spacings of
-// control point p and in the mask; zero for a window of fewer than 8 voxels.
+// The definition in data_cost.h, voxel by voxel: the B-spline weighted mean of cost(fixed, warped(x + d)),
+// the warped image clamped to its border, over the voxels within `support` spacings of control point p and
+// in the mask; zero for a window of fewer than 8 voxels.
+template <class Cost>
 double brute_force_cost(const Image& fixed, const Image& warped, const Image* mask, const Grid& lattice, std::int64_t p,
-                        const std::array<float, 3>& d, double support, bool sad) {
+                        const std::array<float, 3>& d, double support, const Cost& cost) {
   const ImageSampler sampler(warped, Interpolation::Linear);
   const auto& g = fixed.grid;
   const std::array<double, 3> c{double(p % lattice.dims[0]), double((p / lattice.dims[0]) % lattice.dims[1]),
@@ -43,8 +45,7 @@ double brute_force_cost(const Image& fixed, const Image& warped, const Image* ma
         if (w == 0 || (mask && !(mask->data[g.index(i, j, k)] > 0.5f))) continue;
         auto q = g.to_index({x[0] + d[0], x[1] + d[1], x[2] + d[2]});
         for (int a = 0; a < 3; ++a) q[a] = std::clamp(q[a], 0.0, double(g.dims[a] - 1));
-        const double r = fixed.data[g.index(i, j, k)] - sampler.at_index(q, 0.0f);
-        sum += w * (sad ? std::abs(r) : r * r);
+        sum += w * cost(fixed.data[g.index(i, j, k)], sampler.at_index(q, 0.0f));
         sum_w += w;
         ++n;
       }
@@ -53,7 +54,7 @@ double brute_force_cost(const Image& fixed, const Image& warped, const Image* ma
 
 }  // namespace
 
-TEST_CASE("data costs equal the weighted SAD and SSD computed voxel by voxel, inside, at the border, in a mask", "[register][data_cost]") {
+TEST_CASE("data costs equal the weighted SAD, SSD and pointwise MI computed voxel by voxel, inside, at the border, in a mask", "[register][data_cost]") {
   Grid g;
   g.dims = {24, 20, 18};
   g.spacing = {1.5, 1.5, 2.0};
@@ -78,17 +79,24 @@ TEST_CASE("data costs equal the weighted SAD and SSD computed voxel by voxel, in
     const Grid& lattice = lattices[t];
     const auto labels = axis_labels(lattice, 3, {2.7, 2.7, 3.1});
     for (const Image* m : std::array<const Image*, 2>{nullptr, &mask})
-      for (const bool sad : {true, false})
+      for (const std::string metric : {"sad", "ssd", "pmi"})
         for (double support : {0.5, 1.0}) {
-          const auto unary = data_cost(fixed, warped, m, lattice, labels, sad ? Metric::Sad : Metric::Ssd, support);
+          const PmiTable pmi(fixed, warped, m);
+          const bool sad = metric == "sad";
+          const auto unary = data_cost(fixed, warped, m, lattice, labels, sad ? Metric::Sad : Metric::Ssd, support,
+                                       metric == "pmi" ? &pmi : nullptr);
+          auto cost = [&](float f, float w) -> double {
+            if (metric == "pmi") return pmi(f, w);
+            return sad ? std::abs(double(f) - w) : (double(f) - w) * (double(f) - w);
+          };
           const int nl = static_cast<int>(labels.size());
           // Every third control point: border ones read the replicated border, interior ones the image itself.
           for (std::int64_t p = 0; p < lattice.voxel_count(); p += 3)
             for (int l = 0; l < nl; l += 2) {
-              INFO("turned " << t << " mask " << (m != nullptr) << " sad " << sad
+              INFO("turned " << t << " mask " << (m != nullptr) << " metric " << metric
                              << " support " << support << " point " << p << " label " << l);
-              const double want = brute_force_cost(fixed, warped, m, lattice, p, labels[l], support, sad);
-              CHECK(unary[p * nl + l] == Approx(want).epsilon(1e-4).margin(1e-6 * (sad ? 100 : 1e4)));
+              const double want = brute_force_cost(fixed, warped, m, lattice, p, labels[l], support, cost);
+              CHECK(unary[p * nl + l] == Approx(want).epsilon(1e-4).margin(metric == "ssd" ? 1e-2 : 1e-4));
             }
         }
   }
