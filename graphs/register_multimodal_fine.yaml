@@ -3,7 +3,7 @@ doc: >
   register_multimodal.yaml's chain (NMI: the affine, then B-spline levels at 40, 20 and 10 mm) with two
   finer levels scored by pointwise MI (`metric: mi`, the level's global 64-bin joint histogram): 5 mm,
   then 2.5 mm, both on a 1 mm grid with lambda 2. The head's surface in finer detail, in about 2.5x the
-  time (realreg case A, seg3d_t1 -> colin27 at 0.8 mm: head Dice / ASSD 0.9944 / 0.444 mm against 0.98648 /
+  time (realreg case A, seg3d_t1 -> colin27 at 0.8 mm: head Dice / ASSD 0.99435 / 0.447 mm against 0.98648 /
   0.975 with three levels; case D, same-subject T2 -> T1, identity truth: mean |u| in the brain 0.480 mm
   against 0.318). Lambda trades the two: lower, case A's surface is closer and case D moves more
   (bench/RESULTS.md, ninth run).

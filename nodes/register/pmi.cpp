@@ -12,7 +12,7 @@ namespace {
 // it, not by the few counts of its own bin. Measured on realreg (2026-12-24), case A head ASSD after
 // three mi levels from 25 mm (lambda 5): one bin truncated at one bin (before) 0.764 mm, one bin 0.685,
 // two 0.636, three 0.644; in graphs/register_multimodal_fine.yaml, case A / case D (identity truth, mean
-// |u| in the brain): two bins 0.439 / 0.500 mm, 2.5 bins 0.444 / 0.480.
+// |u| in the brain): two bins 0.439 / 0.500 mm, 2.5 bins 0.447 / 0.480.
 void smooth(std::vector<double>& h, int bins) {
   constexpr double kSigma = 2.5;
   constexpr int kRadius = 8;  // ceil(3 sigma)
