@@ -18,7 +18,7 @@ void compose_elementary(Field& u, const BSplineField& e) {
   const auto& dims = g.dims;
   const std::int64_t nx = dims[0], ny = dims[1];
   const std::size_t sy = 3 * static_cast<std::size_t>(nx), sz = sy * static_cast<std::size_t>(ny);
-  // Slice by slice, e evaluated on the slice only: two fields in memory, not four (on a 1 mm grid over a
+  // Slice by slice, e evaluated on the slice only: two fields in memory, not three (on a 1 mm grid over a
   // 0.8 mm head each is 170 MB).
   parallel_for(0, dims[2], 1, [&](std::int64_t lo, std::int64_t hi) {
     for (std::int64_t k = lo; k < hi; ++k) {
