@@ -409,8 +409,8 @@ class Executor {
       // Once stored, the value can be dropped from memory after its consumers and reloaded if needed.
       if (stored) slot.load = [this, e = *stored, p] { return cache_.load(reg_, e, p); };
       else slot.load = [v = outs[p]] { return v; };
-      // An output nothing in this run reads (a level's working-resolution image, its stats) leaves memory
-      // now, not at the end of the run: on a 0.8 mm head they were 0.3 GB of the peak.
+      // An output nothing in this run reads (one a node returns for inspection only, say) leaves memory
+      // now, not at the end of the run: the cache has it for whoever asks later.
       if (stored && slot.consumers.load() == 0) slot.value.reset();
     }
   }

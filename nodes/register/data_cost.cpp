@@ -259,10 +259,10 @@ float two_tap_cost(bool sad, const float* f, const float* w, const std::int64_t*
 }
 
 // The separable path, where the lattice has the grid's orientation and the cost is a sum over voxels (SAD,
-// SSD, pointwise MI): a
-// window's weight is a product of 1D B-spline factors and a label shifts every voxel of it alike, so each
-// label's residual image is reduced along x, then y, then z. Each voxel is read once per label, where
-// gathering every window read it once per window holding it (8 times at support 1), out of order.
+// SSD, pointwise MI): a window's weight is a product of 1D B-spline factors and a label shifts every voxel
+// of it alike, so each label's per-voxel cost image is reduced along x, then y, then z. Each voxel is read
+// once per label, where gathering every window read it once per window holding it (8 times at support 1),
+// out of order.
 
 // Along one axis, the voxels each control index's window covers (first, first + 1, ...) and their factors.
 struct AxisTaps {

@@ -17,8 +17,8 @@ namespace mf::nodes::registration {
 /// 16-bin weighted joint histogram. support 0.5 is p's own cell; 1 or more lets a point on a sharp edge see
 /// the texture that fixes its motion along the edge (the aperture problem). `fixed`, `warped` and `mask`
 /// share one grid. Control points whose window holds too few voxels (< 8) get zero cost for every label,
-/// so the smoothness alone decides them. Parallel: SAD and SSD on a lattice of the grid's orientation (the
-/// registration's) as separable sums over image rows, everything else window by window.
+/// so the smoothness alone decides them. Parallel: SAD, SSD and pointwise MI on a lattice of the grid's
+/// orientation (the registration's) as separable sums over image rows, everything else window by window.
 /// With `pmi`, `metric` is ignored and the cost is the window's weighted mean of pmi(fixed, warped).
 std::vector<float> data_cost(const Image& fixed, const Image& warped, const Image* mask, const Grid& lattice,
                              const std::vector<std::array<float, 3>>& labels, Metric metric, double support = 0.5,
