@@ -1,8 +1,8 @@
 #!/usr/bin/python3
 """Where a recovered field's error lies on a regbench phantom (bench/RESULTS.md, "Why the phantom error
 stays near 0.9 voxel"): error by depth below the body surface, its large-scale share (Gaussian-smoothed
-error, sigma 6 voxels), its affine part (least squares in the mask), and the mean |fixed - moving(T(x))|
-in the mask (trilinear) for the true field and for each field given.
+error, sigma 6 voxels), its affine part (least squares in the mask) and that part's rotation, and the mean
+|fixed - moving(T(x))| in the mask (trilinear) for the true field and for each field given.
 usage: phantom_error.py DATADIR FIELD.mha [FIELD.mha ...]   (DATADIR from the kit's gen_phantom.py;
 needs /usr/bin/python3 with python3-numpy and python3-scipy; ../shared beside the repo)"""
 import os, sys
@@ -42,6 +42,8 @@ for path in sys.argv[2:]:
     print(f"{path}: mean error {n[m].mean():.3f}, smoothed (sigma 6) {np.linalg.norm(smooth, axis=-1)[m].mean():.3f}, "
           f"affine part {np.linalg.norm(X @ coef, axis=-1).mean():.3f}, without it {np.linalg.norm(rest, axis=-1).mean():.3f}, "
           f"mean |fixed - moving(T(x))| {sad(f):.3f}")
+    w = (coef[:3].T - coef[:3]) / 2  # the affine part's antisymmetric gradient: its small rotation
+    print(f"  affine part's rotation about x, y, z: {', '.join(f'{np.degrees(a):.3f}' for a in (w[2, 1], w[0, 2], w[1, 0]))} deg")
     for lo, hi in [(0, 2), (2, 4), (4, 8), (8, 16), (16, 32), (32, np.inf)]:
         s = m & (depth > lo) & (depth <= hi)
         if s.any():
