@@ -20,10 +20,13 @@ nodes:
   # 2026-12-24) seg3d_t1's skin error is 0.39 mm but its 0.6-0.8 bin 2.5 points below the atlas's (2.0 without).
   # And register_mono's levels as they were before its eighth run (support 0.5, the data cost on grids at
   # spacing / 5, smoothed to them): with its present ones that bin is 2.35 points below (skin error 0.421 mm).
+  # Its coarse first level (ffd0) stays, refinement included, at lambda 80: seg3d_t1 / icbm152ext skin error
+  # 0.420 / 0.897 -> 0.423 / 0.866 mm, every JR bin still within 2 points of the atlas's (bench/RESULTS.md,
+  # tenth run). ffd3 is not smoothed either.
   register:      {graph: register_mono.yaml, in: {fixed: atlas_image, moving: patient_image},
-                  params: {"ffd1.lambda": 80, "ffd2.lambda": 80, "ffd3.lambda": 80, "ffd1.refine_iterations": 0, "ffd2.refine_iterations": 0,
+                  params: {"ffd0.lambda": 80, "ffd1.lambda": 80, "ffd2.lambda": 80, "ffd3.lambda": 80, "ffd1.refine_iterations": 0, "ffd2.refine_iterations": 0,
                            "ffd1.support": 0.5, "ffd2.support": 0.5, "ffd3.support": 0.5, "ffd1.working_spacing_mm": 0,
-                           "ffd2.working_spacing_mm": 0, "ffd1.smoothing_mm": 0, "ffd2.smoothing_mm": 0}}
+                           "ffd2.working_spacing_mm": 0, "ffd1.smoothing_mm": 0, "ffd2.smoothing_mm": 0, "ffd3.smoothing_mm": 0}}
   warp:          {type: mesh.warp, in: {mesh: atlas_mesh, transform: register.transform}, params: {outside: keep}}
   quality:       {type: mesh.quality, in: {mesh: warp.mesh, atlas: atlas_mesh}}
   repair:        {type: mesh.repair, in: {mesh: warp.mesh}, params: {surface_sets: [skin]}}

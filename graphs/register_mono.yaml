@@ -3,11 +3,11 @@ doc: >
   Mono-modal registration of a patient image (moving) to the atlas image (fixed), thesis section 4.3 with
   the face-case settings of chapter 6 (SAD, 25 mm initial control spacing, 3 levels of 5 cycles): the
   moving image's intensities are matched to the fixed image's first (two MR scanners), then an affine on a
-  3-level pyramid, then three B-spline levels whose spacing halves. lambda is 10, not the thesis's 200: our
-  pairwise term is lambda |u_p - u_q|^2 / spacing^2 against the window's mean absolute difference, and 200
-  over-smooths (realreg case A, seg3d_t1 -> colin27 at 0.8 mm: head Dice 0.987 / ASSD 0.90 mm at 200,
-  0.993 / 0.55 mm at 20; the regbench phantom: 1.35 / 0.92 voxel mean error). --set ffdN.lambda=200 for
-  the thesis's. The total transform maps
+  3-level pyramid, then a coarse B-spline level at 50 mm (ffd0) and the thesis's three (ffd1-ffd3), whose
+  spacing halves. lambda is 10, not the thesis's 200: our pairwise term is lambda |u_p - u_q|^2 /
+  spacing^2 against the window's mean absolute difference, and 200 over-smooths (realreg case A, seg3d_t1
+  -> colin27 at 0.8 mm: head Dice 0.987 / ASSD 0.90 mm at 200, 0.993 / 0.55 mm at 20; the regbench
+  phantom: 1.35 / 0.92 voxel mean error). --set ffdN.lambda=200 for the thesis's. The total transform maps
   atlas points to patient points; `field` is its displacement on the atlas grid (transformix convention).
 inputs:
   fixed:  {type: image, doc: "atlas image (the transform's domain)", default: ../../shared/data/mr/colin27_t1.nii.gz}
@@ -27,15 +27,27 @@ nodes:
   # 20, refinement 20 iterations at ffd1 and ffd2, support 0.5, grids at spacing / 5) -> 0.540 / 0.455 /
   # 0.636 / 0.803, for about 0.6 s at 256x256x160; realreg case A head Dice / ASSD 0.99303 / 0.540 ->
   # 0.99311 / 0.545 mm (bench/RESULTS.md, eighth run).
-  ffd1:   {type: register.ffd_level, in: {fixed: fixed, moving: match.matched, init: affine.transform, fixed_mask: fixed_mask},
+  # A coarse level first, at twice the thesis's initial spacing, fitted mostly by its refinement (200
+  # iterations on 20000 samples; the node takes about 0.6 s at 256x256x160). Where the image has little
+  # texture near a smooth edge, the data fix only the edge's normal motion, and the field there is what the
+  # levels extrapolate from inside: a coarse lattice extrapolates the smooth part. regbench seeds 1, 2 at
+  # 128^3 and 256x256x160, mean error 0.540 / 0.455 / 0.636 / 0.803 -> 0.490 / 0.405 / 0.561 / 0.652 voxel
+  # (with ffd3 smoothed, below), p95 at 256x256x160 1.604 / 2.151 -> 1.437 / 1.790; realreg case A head
+  # Dice / ASSD 0.99311 / 0.545 -> 0.99323 / 0.540 mm (bench/RESULTS.md, tenth run).
+  ffd0:   {type: register.ffd_level, in: {fixed: fixed, moving: match.matched, init: affine.transform, fixed_mask: fixed_mask},
+           params: {spacing_mm: 50, lambda: 10, metric: sad, support: 1, working_spacing_mm: 5, smoothing_mm: 10, refine_iterations: 200, refine_samples: 20000}}
+  ffd1:   {type: register.ffd_level, in: {fixed: fixed, moving: match.matched, init: ffd0.transform, fixed_mask: fixed_mask},
            params: {spacing_mm: 25, lambda: 10, metric: sad, support: 1, working_spacing_mm: 2.5, smoothing_mm: 5, refine_iterations: 50}}
   ffd2:   {type: register.ffd_level, in: {fixed: fixed, moving: match.matched, init: ffd1.transform, fixed_mask: fixed_mask},
            params: {spacing_mm: 12.5, lambda: 10, metric: sad, support: 1, working_spacing_mm: 1.6, smoothing_mm: 2.5, refine_iterations: 20}}
   # One TRW-S iteration (a forward and a backward pass) per cycle at the finest level, not 3: more lower the
   # energy, not the error (regbench seeds 1, 2 at 128^3 and 256x256x160: mean error within 0.006 voxel;
-  # realreg case A head ASSD 0.540 -> 0.528 mm), and they were a fifth of the level's time.
+  # realreg case A head ASSD 0.540 -> 0.528 mm), and they were a fifth of the level's time. Its images are
+  # smoothed to 1.5 mm, as it fits the noise: on the phantoms it takes the SAD below the true field's and
+  # raises the error (256x256x160 seed 2 after ffd2 0.617 voxel, after ffd3 0.674 unsmoothed, 0.652
+  # smoothed); it stays for the head's surface (case A), where 2 mm would cost 0.02 mm of ASSD.
   ffd3:   {type: register.ffd_level, in: {fixed: fixed, moving: match.matched, init: ffd2.transform, fixed_mask: fixed_mask},
-           params: {spacing_mm: 6.25, lambda: 10, metric: sad, support: 1, solver_iterations: 1}}
+           params: {spacing_mm: 6.25, lambda: 10, metric: sad, support: 1, solver_iterations: 1, smoothing_mm: 1.5}}
   # The 16-element chain is sampled exactly every 3 mm and interpolated (cubic) between: on the regbench
   # 256x256x160 phantom at most 0.035 mm from the exact field, at an eighth of its cost.
   field:  {type: transform.to_field, in: {transform: ffd3.transform, reference: fixed}, params: {sample_spacing_mm: 3}}

@@ -6,8 +6,9 @@ doc: >
   warped onto the patient, measured, repaired and measured again. truth_mesh (the atlas mesh moved by the
   true map) is used for evaluation only, never for the morphing. The registration is register_mono.yaml's
   without its intensity matching (the synthetic images already share one 0..1 scale, and matching
-  percentiles of a binary image is undefined) and with lambda 1 instead of 20: SAD between 0..1 images is
-  about 1/100 of that between MR scans, so 20 leaves the B-spline levels still (docs/routines.md).
+  percentiles of a binary image is undefined), without the 50 mm level it gained later (not tried here)
+  and with lambda 1 instead of 10: SAD between 0..1 images is about 1/100 of that between MR scans, so 10
+  leaves the B-spline levels still (docs/routines.md).
 inputs:
   atlas_mesh:      {type: mesh, default: inputs/atlas_mesh.vtu, doc: "atlas volume mesh, world mm"}
   patient_surface: {type: surface, default: inputs/patient_surface.vtp, doc: "closed surface of the patient's organ, world mm"}

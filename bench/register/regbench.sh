@@ -1,10 +1,9 @@
 #!/usr/bin/env bash
 # Known-field phantom benchmark (issue 10, benchmark 1): for each size, in one invocation, morphflow's
-# register_mono graph as shipped (thesis face-case settings), the same graph with the seventh run's
-# level settings ("previous": lambda 20, support 0.5, data cost on grids at spacing / 5 and smoothed to
-# them, 20 refinement iterations at ffd1), register_mono_fine (a fourth level at 3.125 mm), and the peer (elastix 5.0.1 AdvancedMeanSquares, the kit's run_elastix.sh), all on the same
-# generated pair; every field scored by the kit's own evalfield.py; wall time and peak memory by
-# /usr/bin/time. Prints one table (bench/RESULTS.md keeps the figures).
+# register_mono graph as shipped, register_mono_fine (a finer level at 3.125 mm), and the peer (elastix
+# 5.0.1 AdvancedMeanSquares, the kit's run_elastix.sh), all on the same generated pair; every field scored
+# by the kit's own evalfield.py; wall time and peak memory by /usr/bin/time. Prints one table
+# (bench/RESULTS.md keeps the figures).
 # usage: bench/register/regbench.sh WORKDIR SEED NXxNYxNZ [NXxNYxNZ ...]   e.g. DIR 1 128x128x128 256x256x160
 # (needs elastix and python3-numpy; ../shared beside the repo)
 set -euo pipefail
@@ -13,12 +12,6 @@ kit="$root/../shared/bench/regbench"
 mf="$root/build/tools/morphflow"
 work=$1 seed=$2
 shift 2
-# The previous configuration: the shipped graph with the seventh run's level settings (bench/RESULTS.md).
-previous=(--set ffd1.refine_iterations=20)
-for n in 1 2 3; do
-  previous+=(--set ffd$n.lambda=20 --set ffd$n.support=0.5 --set ffd$n.working_spacing_mm=0 --set ffd$n.smoothing_mm=0)
-done
-
 table="$work/table.md"
 mkdir -p "$work"
 echo "| size | run | wall s | peak MiB | mean / p95 / max error (vox) | min det J | fold fraction |" > "$table"
@@ -38,9 +31,8 @@ for size in "$@"; do
   mkdir -p "$dir"
   /usr/bin/python3 "$kit/gen_phantom.py" "$nx" "$ny" "$nz" "$dir/data" "$seed"
   export REGBENCH_RESULTS="$dir/results.tsv"
-  for config in shipped previous fine; do
+  for config in shipped fine; do
     graph=register_mono args=()
-    [ "$config" = previous ] && args=("${previous[@]}")
     [ "$config" = fine ] && graph=register_mono_fine
     echo "== $size morphflow $graph ($config)"
     rm -rf "$dir/$config"
