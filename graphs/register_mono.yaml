@@ -48,8 +48,9 @@ nodes:
   # smoothed); it stays for the head's surface (case A), where 2 mm would cost 0.02 mm of ASSD.
   ffd3:   {type: register.ffd_level, in: {fixed: fixed, moving: match.matched, init: ffd2.transform, fixed_mask: fixed_mask},
            params: {spacing_mm: 6.25, lambda: 10, metric: sad, support: 1, solver_iterations: 1, smoothing_mm: 1.5}}
-  # The 16-element chain is sampled exactly every 3 mm and interpolated (cubic) between: on the regbench
-  # 256x256x160 phantom at most 0.035 mm from the exact field, at an eighth of its cost.
+  # The chain (an affine and 23 elementary FFDs) is sampled exactly every 3 mm and interpolated (cubic)
+  # between: on the regbench 256x256x160 phantom (seed 1) at most 0.061 mm from the exact field (mean
+  # 0.002, p99 0.014; `--set field.sample_spacing_mm=0`), at an eighth of its cost.
   field:  {type: transform.to_field, in: {transform: ffd3.transform, reference: fixed}, params: {sample_spacing_mm: 3}}
   dense:  {type: transform.from_field, in: {field: field.field}}   # exact at the fixed grid's voxels, one lookup each
   warp:   {type: image.warp, in: {image: moving, transform: dense.transform, reference: fixed}}
