@@ -32,14 +32,14 @@ for size in "$@"; do
   /usr/bin/python3 "$kit/gen_phantom.py" "$nx" "$ny" "$nz" "$dir/data" "$seed"
   export REGBENCH_RESULTS="$dir/results.tsv"
   for config in shipped fine; do
-    graph=register_mono args=()
+    graph=register_mono
     [ "$config" = fine ] && graph=register_mono_fine
     echo "== $size morphflow $graph ($config)"
     rm -rf "$dir/$config"
     /usr/bin/time -v -o "$dir/time_$config.txt" "$mf" run "$root/graphs/$graph.yaml" --cache "$dir/cache_$config" --quiet \
       --input fixed="$dir/data/fixed.mha" --input moving="$dir/data/moving.mha" --report "$dir/$config.json" \
       --output field="$dir/$config/field.mha" --output warped="$dir/$config/warped.mha" \
-      --output transform="$dir/$config/transform.txt" "${args[@]}" > /dev/null
+      --output transform="$dir/$config/transform.txt" > /dev/null
     line=$(/usr/bin/python3 "$kit/evalfield.py" "$dir/data" "$dir/$config/field.mha" "morphflow_${config}_$size")
     echo "$line"
     row "$size" "morphflow ($config)" "$dir/time_$config.txt" "$line"
